@@ -1,0 +1,1 @@
+//! Filters, PI/PID, trajectories, force controllers, experiments and statistics.

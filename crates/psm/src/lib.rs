@@ -1,0 +1,3 @@
+//! The dVRK Patient Side Manipulator (PSM) and the thesis's probe PSM.
+
+pub mod kinematics;

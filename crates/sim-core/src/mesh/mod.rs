@@ -1,0 +1,1 @@
+//! Triangle meshes: loading (STL, OBJ, 3DS), welding duplicate vertices, validation.

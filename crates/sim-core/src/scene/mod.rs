@@ -1,0 +1,1 @@
+//! Scene descriptions in AMBF's description-file format (ADF YAML).
