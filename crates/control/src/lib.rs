@@ -1,1 +1,13 @@
 //! Filters, PI/PID, trajectories, force controllers, experiments and statistics.
+//!
+//! Everything here is pure (no simulator): per-tick state machines and laws, and
+//! post-processing of recorded runs.
+
+pub mod adaptive;
+pub mod approach;
+pub mod filter;
+pub mod force_law;
+pub mod metrics;
+pub mod pid;
+pub mod stats;
+pub mod trajectory;
