@@ -173,7 +173,9 @@ impl StiffnessEstimator {
 
     /// One RLS step on an increment pair `(Δx, ΔF)`; returns k̂.
     pub fn observe_increment(&mut self, dx: f64, df: f64) -> f64 {
-        if !(dx.abs() >= self.config.min_excitation) || !df.is_finite() {
+        // NaN Δx fails the comparison and is skipped too.
+        let excited = dx.abs() >= self.config.min_excitation;
+        if !excited || !df.is_finite() {
             return self.stiffness;
         }
         let lambda = self.config.forgetting;

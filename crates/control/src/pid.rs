@@ -244,8 +244,10 @@ fn validate_gains(gains: &PidGains) -> Result<(), PidError> {
 
 fn check_limits(field: &'static str, limits: Option<(f64, f64)>) -> Result<(), PidError> {
     match limits {
-        // `!(low <= high)` also rejects NaN bounds, which `clamp` would panic on.
-        Some((low, high)) if !(low <= high) => Err(PidError::BadLimits { field, low, high }),
+        // NaN bounds compare as not ordered and are rejected too (`clamp` would panic).
+        Some((low, high)) if low.partial_cmp(&high).is_none_or(|o| o.is_gt()) => {
+            Err(PidError::BadLimits { field, low, high })
+        }
         _ => Ok(()),
     }
 }

@@ -193,7 +193,7 @@ pub fn wilcoxon(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult, 
     };
 
     let (p_value, z) = match method {
-        WilcoxonMethod::Exact => (exact_two_sided_p(n, w_plus.round() as usize), None),
+        WilcoxonMethod::Exact => (exact_two_sided_p(n, w_plus.round() as usize)?, None),
         WilcoxonMethod::ExactConditional => (conditional_two_sided_p(&ranks, w_plus), None),
         WilcoxonMethod::Normal => {
             let z = normal_z(n, w_plus, &tie_sizes, options.continuity_correction);
@@ -217,9 +217,14 @@ pub fn wilcoxon(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult, 
 /// Number of subsets of {1..n} with each sum w = 0..n(n+1)/2: `2ⁿ·P(W⁺ = w)` under H₀.
 ///
 /// Dynamic programming adding one rank at a time (a 0/1 knapsack count), O(n³).
-/// Exact for n <= [`MAX_EXACT_N`]; counts above that would overflow... callers are
-/// restricted to that range.
-pub fn signed_rank_counts(n: usize) -> Vec<u64> {
+/// Limited to n <= [`MAX_EXACT_N`] so that the counts (≤ 2ⁿ) stay exact.
+pub fn signed_rank_counts(n: usize) -> Result<Vec<u64>, StatsError> {
+    if n > MAX_EXACT_N {
+        return Err(StatsError::ExactTooLarge {
+            max: MAX_EXACT_N,
+            got: n,
+        });
+    }
     let max_sum = n * (n + 1) / 2;
     let mut counts = vec![0u64; max_sum + 1];
     counts[0] = 1;
@@ -229,13 +234,12 @@ pub fn signed_rank_counts(n: usize) -> Vec<u64> {
             counts[w] += counts[w - rank];
         }
     }
-    counts
+    Ok(counts)
 }
 
 /// Exact two-sided p-value for W⁺ = `w_plus` with n untied, non-zero differences.
-pub fn exact_two_sided_p(n: usize, w_plus: usize) -> f64 {
-    let counts = signed_rank_counts(n.min(MAX_EXACT_N));
-    two_sided_from_counts(&counts, w_plus)
+pub fn exact_two_sided_p(n: usize, w_plus: usize) -> Result<f64, StatsError> {
+    Ok(two_sided_from_counts(&signed_rank_counts(n)?, w_plus))
 }
 
 fn two_sided_from_counts(counts: &[u64], observed: usize) -> f64 {
@@ -422,7 +426,7 @@ pub fn box_plot(values: &[f64]) -> Result<BoxPlotSummary, StatsError> {
     };
     // The quartiles lie within the data, so at least the median's neighbours are inside.
     let whisker_low = inside().next().unwrap_or(q1);
-    let whisker_high = inside().last().unwrap_or(q3);
+    let whisker_high = inside().next_back().unwrap_or(q3);
     Ok(BoxPlotSummary {
         n: sorted.len(),
         min: sorted[0],
@@ -502,7 +506,7 @@ mod tests {
         for n in [5usize, 6, 8, 11] {
             let ranks: Vec<f64> = (1..=n).map(|r| r as f64).collect();
             let brute = brute_force_counts(&ranks);
-            let dp = signed_rank_counts(n);
+            let dp = signed_rank_counts(n).unwrap();
             assert_eq!(dp.len(), n * (n + 1) / 2 + 1);
             for (w, &c) in dp.iter().enumerate() {
                 assert_eq!(
@@ -512,7 +516,10 @@ mod tests {
                 );
             }
             for w in 0..=n * (n + 1) / 2 {
-                assert_eq!(exact_two_sided_p(n, w), brute_force_p(&ranks, w as f64));
+                assert_eq!(
+                    exact_two_sided_p(n, w).unwrap(),
+                    brute_force_p(&ranks, w as f64)
+                );
             }
         }
     }
@@ -555,7 +562,7 @@ mod tests {
             (0, 0.0020),
             (10, 0.0840),
         ] {
-            let p = exact_two_sided_p(10, w);
+            let p = exact_two_sided_p(10, w).unwrap();
             assert!((p - thesis_p).abs() < 0.5e-4, "W={w}: {p} vs {thesis_p}");
         }
     }
@@ -635,11 +642,12 @@ mod tests {
             wilcoxon(&[1.0], &big),
             Err(StatsError::ExactTooLarge { .. })
         ));
+        assert!(signed_rank_counts(MAX_EXACT_N + 1).is_err());
     }
 
     #[test]
     fn erfc_matches_reference_values() {
-        // Reference values from Abramowitz & Stegun / high-precision tables.
+        // High-precision table values (cross-checked against CPython's math.erfc).
         let cases = [
             (0.0, 1.0),
             (0.5, 0.479_500_122_186_953_5),

@@ -17,6 +17,8 @@ struct Case {
     p_corrected: f64,
 }
 
+// Random sample values, one of which happens to be close to 1/π.
+#[allow(clippy::approx_constant)]
 #[rustfmt::skip]
 const CASES: &[Case] = &[
     // exact_n10
