@@ -479,6 +479,34 @@ fn weld_tolerance_merges_across_grid_cells_and_keeps_the_first_position() {
 }
 
 #[test]
+fn cloth_weld_order_reproduces_the_renumbered_cloth_the_thesis_loads() {
+    // cloth_default.yaml loads aim-cloth2.OBJ with `fixed nodes: [0, 31, 40, 50]`. It is
+    // aim-cloth.OBJ re-exported with its `v` lines renumbered; numbering aim-cloth.OBJ by first
+    // appearance along the triangle corners gives exactly aim-cloth2's vertices in aim-cloth2's
+    // order, so that is the numbering the fixed-node indices were written against.
+    let cloth = load(&bodies_dir().join("low_res/aim-cloth.OBJ"))
+        .weld(0.0)
+        .mesh;
+    let cloth2 = load(&bodies_dir().join("low_res/aim-cloth2.OBJ"))
+        .weld(0.0)
+        .mesh;
+    assert_eq!(cloth.vertices, cloth2.vertices);
+    let text = std::fs::read_to_string(bodies_dir().join("low_res/aim-cloth2.OBJ")).unwrap();
+    let file_order: Vec<Vector> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l
+                .split_whitespace()
+                .map(|x| x.parse::<f32>().unwrap().into())
+                .collect();
+            Vector::new(c[0], c[1], c[2])
+        })
+        .collect();
+    assert_eq!(cloth2.vertices, file_order);
+}
+
+#[test]
 fn stl_weld_follows_the_triangle_corners_of_the_file() {
     let raw = load(&bodies_dir().join("low_res/Cheese.STL"));
     assert_eq!(
@@ -608,6 +636,32 @@ fn ascii_stl_and_binary_stl_with_a_solid_header_both_load() {
     assert_eq!(m.vertices, vec![Vector::ZERO, Vector::X, Vector::Y]);
 }
 
+#[test]
+fn obj_face_indices_outside_the_file_are_parse_errors_naming_the_line() {
+    // A relative texture index past the start made tobj overflow (found by the fuzz test below).
+    for text in [
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/-5 2/1 3/1\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/9999999999999999 2/1 3/1\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+    ] {
+        match parse_mesh(text.as_bytes(), MeshFormat::Obj, Path::new("bad.obj")) {
+            Err(MeshError::Parse { path, message }) => {
+                assert_eq!(path, Path::new("bad.obj"));
+                assert!(message.contains("line"), "{message}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\n";
+    let m = parse_mesh(quad.as_bytes(), MeshFormat::Obj, Path::new("quad.obj")).unwrap();
+    assert_eq!(
+        m.triangles,
+        vec![[0, 1, 2], [0, 2, 3]],
+        "fan triangulation from the first corner"
+    );
+}
+
 /// A 3DS chunk: id, total length, body.
 fn chunk(id: u16, body: &[u8]) -> Vec<u8> {
     let mut out = id.to_le_bytes().to_vec();
@@ -730,6 +784,29 @@ fn truncated_real_files_give_parse_errors_never_panics() {
     }
 }
 
+/// OBJ-like text: vertex, texture, normal and face lines with small (also negative or
+/// out-of-range) indices.
+fn obj_line() -> impl Strategy<Value = String> {
+    let index = -12i32..12;
+    prop_oneof![
+        (-2.0f32..2.0, -2.0f32..2.0, -2.0f32..2.0).prop_map(|(x, y, z)| format!("v {x} {y} {z}")),
+        Just("vt 0.5 0.5".to_string()),
+        Just("vn 0 0 1".to_string()),
+        proptest::collection::vec(index.clone(), 0..6).prop_map(|ix| format!(
+            "f {}",
+            ix.iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        )),
+        proptest::collection::vec((index.clone(), index), 3..5).prop_map(|ix| {
+            let corners: Vec<String> = ix.iter().map(|(v, t)| format!("{v}/{t}/1")).collect();
+            format!("f {}", corners.join(" "))
+        }),
+        Just("o part".to_string()),
+    ]
+}
+
 fn cheese_3ds() -> Vec<u8> {
     std::fs::read(shapes_dir().join("test_normal/low_res/Cheese.3DS")).unwrap()
 }
@@ -745,6 +822,14 @@ proptest! {
         // Behind a valid main-chunk header the 3DS reader walks the random body as chunks.
         let tds = chunk(0x4D4D, &chunk(0x3D3D, &bytes));
         let _ = parse_mesh(&tds, MeshFormat::ThreeDs, Path::new("random.3ds"));
+    }
+
+    #[test]
+    fn obj_like_text_never_panics_and_what_loads_is_indexable(lines in proptest::collection::vec(obj_line(), 0..40)) {
+        let text = lines.join("\n");
+        if let Ok(mesh) = parse_mesh(text.as_bytes(), MeshFormat::Obj, Path::new("fuzz.obj")) {
+            prop_assert!(mesh.validate_structure().is_ok());
+        }
     }
 
     #[test]

@@ -9,6 +9,8 @@ use crate::math::Vector;
 /// vertex per distinct `v/vt/vn` triple in order of first use (as chai3d, and so AMBF, does).
 /// Materials are not loaded (the `.mtl` file need not exist).
 pub(super) fn parse(bytes: &[u8]) -> Result<TriMesh, String> {
+    let text = std::str::from_utf8(bytes).map_err(|e| format!("OBJ: not UTF-8 text: {e}"))?;
+    check_face_indices(text)?;
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -56,4 +58,65 @@ pub(super) fn parse(bytes: &[u8]) -> Result<TriMesh, String> {
         }
     }
     Ok(mesh)
+}
+
+/// Rejects face corners whose `v/vt/vn` indices point outside the file.
+///
+/// tobj turns an out-of-range negative (relative) index or a huge positive one into an index
+/// near `usize::MAX` and then multiplies it, which overflows (a panic in debug builds). This
+/// pass mirrors tobj's tokenising (whitespace-separated words, `/`-separated indices) and
+/// stops such files first: a positive index must be at most the file's count of that kind, a
+/// negative one at most the count so far, and 0 is never valid.
+fn check_face_indices(text: &str) -> Result<(), String> {
+    const KINDS: [&str; 3] = ["v", "vt", "vn"];
+    let mut total = [0i64; 3];
+    for line in text.lines() {
+        if let Some(k) = line
+            .split_whitespace()
+            .next()
+            .and_then(|w| KINDS.iter().position(|&k| k == w))
+        {
+            total[k] += 1;
+        }
+    }
+    let mut so_far = [0i64; 3];
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some(w) => {
+                if let Some(k) = KINDS.iter().position(|&k| k == w) {
+                    so_far[k] += 1;
+                    continue;
+                }
+                if w != "f" && w != "l" {
+                    continue;
+                }
+            }
+            None => continue,
+        }
+        for corner in words {
+            for (k, field) in corner.split('/').enumerate().take(3) {
+                let Ok(i) = field.parse::<i64>() else {
+                    continue; // empty (`v//vn`) or not a number: tobj handles or rejects it
+                };
+                let ok = if i > 0 {
+                    i <= total[k]
+                } else {
+                    i < 0 && -i <= so_far[k]
+                };
+                if !ok {
+                    return Err(format!(
+                        "OBJ line {}: face corner {corner:?}: {} index {i} out of range \
+                         (the file has {} {} entries, {} before this line)",
+                        n + 1,
+                        KINDS[k],
+                        total[k],
+                        KINDS[k],
+                        so_far[k]
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
