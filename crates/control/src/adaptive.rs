@@ -83,30 +83,12 @@ impl RlsConfig {
     }
 
     fn validate(&self) -> Result<(), AdaptiveError> {
-        let positive = |field, value: f64| {
-            check(
-                field,
-                "finite and > 0",
-                value,
-                value.is_finite() && value > 0.0,
-            )
-        };
+        let positive = |field, value: f64| check(field, "finite and > 0", value, value.is_finite() && value > 0.0);
         positive("initial_covariance", self.initial_covariance)?;
         positive("min_stiffness", self.min_stiffness)?;
-        check(
-            "forgetting",
-            "in (0, 1]",
-            self.forgetting,
-            self.forgetting > 0.0 && self.forgetting <= 1.0,
-        )?;
-        let non_negative = |field, value: f64| {
-            check(
-                field,
-                "finite and >= 0",
-                value,
-                value.is_finite() && value >= 0.0,
-            )
-        };
+        check("forgetting", "in (0, 1]", self.forgetting, self.forgetting > 0.0 && self.forgetting <= 1.0)?;
+        let non_negative =
+            |field, value: f64| check(field, "finite and >= 0", value, value.is_finite() && value >= 0.0);
         non_negative("min_excitation", self.min_excitation)?;
         non_negative("min_contact_force", self.min_contact_force)?;
         check(
@@ -119,8 +101,7 @@ impl RlsConfig {
             "initial_stiffness",
             "within [min_stiffness, max_stiffness]",
             self.initial_stiffness,
-            self.initial_stiffness >= self.min_stiffness
-                && self.initial_stiffness <= self.max_stiffness,
+            self.initial_stiffness >= self.min_stiffness && self.initial_stiffness <= self.max_stiffness,
         )
     }
 }
@@ -233,12 +214,7 @@ impl AdaptiveForceLaw {
         let dt = config.dt;
         check("dt", "finite and > 0", dt, dt.is_finite() && dt > 0.0)?;
         let f = config.bandwidth_hz;
-        check(
-            "bandwidth_hz",
-            "in (0, 1/(2 dt))",
-            f,
-            f > 0.0 && f < 0.5 / dt,
-        )?;
+        check("bandwidth_hz", "in (0, 1/(2 dt))", f, f > 0.0 && f < 0.5 / dt)?;
         let d = config.press_direction;
         check("press_direction", "±1", d, d == 1.0 || d == -1.0)?;
         if let Some(m) = config.max_step {
@@ -246,13 +222,7 @@ impl AdaptiveForceLaw {
         }
         let estimator = StiffnessEstimator::new(config.estimator.clone())?;
         let r = (-2.0 * std::f64::consts::PI * f * dt).exp();
-        Ok(Self {
-            loop_kp: 1.0 - r * r,
-            loop_ki: (1.0 - r) * (1.0 - r),
-            config,
-            estimator,
-            integral: 0.0,
-        })
+        Ok(Self { loop_kp: 1.0 - r * r, loop_ki: (1.0 - r) * (1.0 - r), config, estimator, integral: 0.0 })
     }
 
     /// The stiffness estimator.
@@ -275,8 +245,7 @@ impl AdaptiveForceLaw {
 impl ForceLaw for AdaptiveForceLaw {
     fn command(&mut self, input: &ForceLawInput) -> f64 {
         let direction = self.config.press_direction;
-        self.estimator
-            .observe(direction * input.read_coordinate, input.measured_force);
+        self.estimator.observe(direction * input.read_coordinate, input.measured_force);
         let (kp, ki) = self.scheduled_gains();
         let error = input.target_force - input.measured_force;
         let feed_forward = if self.config.feed_forward {
@@ -305,21 +274,8 @@ impl ForceLaw for AdaptiveForceLaw {
     }
 }
 
-fn check(
-    field: &'static str,
-    requirement: &'static str,
-    value: f64,
-    ok: bool,
-) -> Result<(), AdaptiveError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(AdaptiveError::BadValue {
-            field,
-            requirement,
-            value,
-        })
-    }
+fn check(field: &'static str, requirement: &'static str, value: f64, ok: bool) -> Result<(), AdaptiveError> {
+    if ok { Ok(()) } else { Err(AdaptiveError::BadValue { field, requirement, value }) }
 }
 
 #[cfg(test)]
@@ -353,10 +309,7 @@ mod tests {
         let rls = RlsConfig::with_initial_stiffness(0.0);
         assert!(matches!(
             StiffnessEstimator::new(rls),
-            Err(AdaptiveError::BadValue {
-                field: "initial_stiffness",
-                ..
-            })
+            Err(AdaptiveError::BadValue { field: "initial_stiffness", .. })
         ));
         let mut cfg = config(100.0, true);
         cfg.bandwidth_hz = 60.0; // above Nyquist at 100 Hz
@@ -397,11 +350,7 @@ mod tests {
         assert_eq!(est.stiffness(), 300.0);
         assert_eq!(est.updates(), 0);
         est.observe(0.002, 2.2);
-        assert!(
-            (est.stiffness() - 1000.0).abs() < 1.0,
-            "{}",
-            est.stiffness()
-        );
+        assert!((est.stiffness() - 1000.0).abs() < 1.0, "{}", est.stiffness());
         est.reset();
         assert_eq!(est.stiffness(), 300.0);
     }
@@ -471,20 +420,13 @@ mod tests {
             let k_hat = adaptive.estimator().stiffness();
             // After 6 s of 5 Hz excitation with 5 mN noise the estimate is well inside 5 %.
             assert!((k_hat - k).abs() / k < 0.05, "k = {k}: k̂ = {k_hat}");
-            assert!(
-                rms < fixed_rms,
-                "k = {k}: adaptive {rms} vs fixed {fixed_rms}"
-            );
+            assert!(rms < fixed_rms, "k = {k}: adaptive {rms} vs fixed {fixed_rms}");
             adaptive_rms.push(rms);
         }
         // Once k̂ ≈ k the error dynamics in force units do not depend on k (only k·kp and
         // k·ki enter), so the RMS error is the same for all bodies; 10 % allows for the
         // residual estimation error of a few tenths of a percent acting on a 5 Hz error.
-        let (lo, hi) = adaptive_rms
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| {
-                (lo.min(r), hi.max(r))
-            });
+        let (lo, hi) = adaptive_rms.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
         assert!(hi / lo < 1.1, "{adaptive_rms:?}");
     }
 
@@ -492,10 +434,7 @@ mod tests {
     fn feed_forward_reduces_sinusoid_tracking_error() {
         let mut with = AdaptiveForceLaw::new(config(800.0, true)).unwrap();
         let mut without = AdaptiveForceLaw::new(config(800.0, false)).unwrap();
-        let (a, b) = (
-            track_sinusoid(&mut with, 800.0),
-            track_sinusoid(&mut without, 800.0),
-        );
+        let (a, b) = (track_sinusoid(&mut with, 800.0), track_sinusoid(&mut without, 800.0));
         assert!(a < b, "with ff {a}, without {b}");
     }
 
@@ -506,12 +445,8 @@ mod tests {
         let mut law = AdaptiveForceLaw::new(cfg).unwrap();
         for i in 0..50 {
             let read = i as f64 * 1.0e-4;
-            let input = ForceLawInput {
-                target_force: 2.0,
-                target_force_rate: 0.0,
-                measured_force: 0.0,
-                read_coordinate: read,
-            };
+            let input =
+                ForceLawInput { target_force: 2.0, target_force_rate: 0.0, measured_force: 0.0, read_coordinate: read };
             let cmd = law.command(&input);
             assert!((cmd - read).abs() <= 1.0e-4 + 1e-18);
         }

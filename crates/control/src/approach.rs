@@ -43,9 +43,7 @@ pub enum ApproachError {
     #[error("approach: field `count_max` must be >= 1")]
     ZeroCount,
     /// `initial_length` must lie in `[min_length, max_length)`.
-    #[error(
-        "approach: field `initial_length` = {initial} must be in [min_length, max_length) = [{min}, {max})"
-    )]
+    #[error("approach: field `initial_length` = {initial} must be in [min_length, max_length) = [{min}, {max})")]
     InitialOutOfRange {
         /// Initial length.
         initial: f64,
@@ -165,13 +163,7 @@ impl Approach {
                 max: params.max_length,
             });
         }
-        Ok(Self {
-            length: params.initial_length,
-            params,
-            count: 0,
-            ticks: 0,
-            state: ApproachState::Approaching,
-        })
+        Ok(Self { length: params.initial_length, params, count: 0, ticks: 0, state: ApproachState::Approaching })
     }
 
     /// Current state.
@@ -194,16 +186,8 @@ impl Approach {
     /// A NaN force compares false with the target, so the insertion retracts (the safe
     /// direction) and the tick does not count as inside the band.
     pub fn step(&mut self, filtered_force: f64) -> ApproachCommand {
-        let delta = if self.state.is_finished() {
-            0.0
-        } else {
-            self.advance(filtered_force)
-        };
-        ApproachCommand {
-            delta,
-            length: self.length,
-            state: self.state,
-        }
+        let delta = if self.state.is_finished() { 0.0 } else { self.advance(filtered_force) };
+        ApproachCommand { delta, length: self.length, state: self.state }
     }
 
     /// Runs one unfinished tick; returns the applied delta and updates the state.
@@ -218,11 +202,7 @@ impl Approach {
             self.state = ApproachState::Failed(ApproachFailure::TickBudgetExhausted);
             return 0.0;
         }
-        let delta = if force < p.target_force {
-            p.step
-        } else {
-            -p.step
-        };
+        let delta = if force < p.target_force { p.step } else { -p.step };
         if p.min_length.is_some_and(|min| self.length + delta < min) {
             self.state = ApproachState::Failed(ApproachFailure::MinLengthReached);
             return 0.0;
@@ -248,26 +228,14 @@ impl Approach {
 }
 
 fn finite(field: &'static str, value: f64) -> Result<(), ApproachError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(ApproachError::BadValue {
-            field,
-            extra: "",
-            value,
-        })
-    }
+    if value.is_finite() { Ok(()) } else { Err(ApproachError::BadValue { field, extra: "", value }) }
 }
 
 fn finite_positive(field: &'static str, value: f64) -> Result<(), ApproachError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ApproachError::BadValue {
-            field,
-            extra: " and > 0",
-            value,
-        })
+        Err(ApproachError::BadValue { field, extra: " and > 0", value })
     }
 }
 
@@ -298,19 +266,13 @@ mod tests {
     fn rejects_invalid_parameters() {
         let mut p = params();
         p.step = 0.0;
-        assert!(matches!(
-            Approach::new(p),
-            Err(ApproachError::BadValue { field: "step", .. })
-        ));
+        assert!(matches!(Approach::new(p), Err(ApproachError::BadValue { field: "step", .. })));
         let mut p = params();
         p.count_max = 0;
         assert_eq!(Approach::new(p).unwrap_err(), ApproachError::ZeroCount);
         let mut p = params();
         p.initial_length = 0.05;
-        assert!(matches!(
-            Approach::new(p),
-            Err(ApproachError::InitialOutOfRange { .. })
-        ));
+        assert!(matches!(Approach::new(p), Err(ApproachError::InitialOutOfRange { .. })));
         let mut p = params();
         p.target_force = f64::NAN;
         assert!(Approach::new(p).is_err());
@@ -335,11 +297,7 @@ mod tests {
         assert_eq!(approach.state(), ApproachState::Reached);
         assert!(saw_settling);
         // The surface is 100 steps away and the target 40 steps into it.
-        assert!(
-            approach.ticks() >= 140 && approach.ticks() < 160,
-            "{}",
-            approach.ticks()
-        );
+        assert!(approach.ticks() >= 140 && approach.ticks() < 160, "{}", approach.ticks());
         assert!((force - 2.0).abs() <= 0.1 + k * 1.0e-4);
         // Finished: no further motion.
         let cmd = approach.step(0.0);
@@ -374,10 +332,7 @@ mod tests {
             p.count_max = 4;
             p.count_mode = mode;
             let mut approach = Approach::new(p).unwrap();
-            forces
-                .iter()
-                .map(|&f| approach.step(f).state)
-                .collect::<Vec<_>>()
+            forces.iter().map(|&f| approach.step(f).state).collect::<Vec<_>>()
         };
         let consecutive = run(CountMode::Consecutive);
         assert_eq!(consecutive[2], ApproachState::Approaching);
@@ -396,10 +351,7 @@ mod tests {
             last = approach.step(0.0);
             ticks += 1;
         }
-        assert_eq!(
-            last.state,
-            ApproachState::Failed(ApproachFailure::MaxLengthReached)
-        );
+        assert_eq!(last.state, ApproachState::Failed(ApproachFailure::MaxLengthReached));
         // 0.05 m / 1e-4 m = 500 steps, the tick after detects the limit; rounding of the
         // repeated sum may add one step.
         assert!((501..=502).contains(&ticks), "{ticks}");
@@ -412,20 +364,14 @@ mod tests {
         p.min_length = Some(0.0);
         let mut approach = Approach::new(p).unwrap();
         let cmd = approach.step(5.0);
-        assert_eq!(
-            cmd.state,
-            ApproachState::Failed(ApproachFailure::MinLengthReached)
-        );
+        assert_eq!(cmd.state, ApproachState::Failed(ApproachFailure::MinLengthReached));
         assert_eq!(cmd.delta, 0.0);
         let mut p = params();
         p.max_ticks = Some(3);
         let mut approach = Approach::new(p).unwrap();
         let states: Vec<_> = (0..4).map(|_| approach.step(0.0).state).collect();
         assert_eq!(states[2], ApproachState::Approaching);
-        assert_eq!(
-            states[3],
-            ApproachState::Failed(ApproachFailure::TickBudgetExhausted)
-        );
+        assert_eq!(states[3], ApproachState::Failed(ApproachFailure::TickBudgetExhausted));
     }
 
     #[test]

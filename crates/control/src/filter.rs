@@ -49,13 +49,7 @@ impl MovingAverage {
         if window == 0 {
             return Err(FilterError::EmptyWindow(window));
         }
-        Ok(Self {
-            buffer: vec![0.0; window],
-            head: 0,
-            filled: 0,
-            sum: 0.0,
-            compensation: 0.0,
-        })
+        Ok(Self { buffer: vec![0.0; window], head: 0, filled: 0, sum: 0.0, compensation: 0.0 })
     }
 
     /// Window length N.
@@ -176,11 +170,7 @@ impl FirstOrderLowPass {
 }
 
 fn positive(field: &'static str, value: f64) -> Result<(), FilterError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(FilterError::NonPositive { field, value })
-    }
+    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(FilterError::NonPositive { field, value }) }
 }
 
 #[cfg(test)]
@@ -191,10 +181,7 @@ mod tests {
 
     #[test]
     fn moving_average_rejects_empty_window() {
-        assert_eq!(
-            MovingAverage::new(0).unwrap_err(),
-            FilterError::EmptyWindow(0)
-        );
+        assert_eq!(MovingAverage::new(0).unwrap_err(), FilterError::EmptyWindow(0));
     }
 
     #[test]
@@ -267,10 +254,7 @@ mod tests {
             let y = lp.update(1.0);
             let continuous = 1.0 - (-(k as f64) * dt / tau).exp();
             // Step invariance makes the two equal up to rounding of ~k recursive updates.
-            assert!(
-                (y - continuous).abs() < 1.0e-13,
-                "k={k}: {y} vs {continuous}"
-            );
+            assert!((y - continuous).abs() < 1.0e-13, "k={k}: {y} vs {continuous}");
         }
     }
 
@@ -313,10 +297,6 @@ mod tests {
         // |H|² = ½ (1 + θ²/12 + O(θ³)), i.e. a relative gain error of θ²/24. Allow twice that
         // for the higher-order terms (θ = 0.314 here).
         let tolerance = std::f64::consts::FRAC_1_SQRT_2 * 2.0 * theta * theta / 24.0;
-        assert!(
-            (fit.amplitude - std::f64::consts::FRAC_1_SQRT_2).abs() < tolerance,
-            "gain at fc = {}",
-            fit.amplitude
-        );
+        assert!((fit.amplitude - std::f64::consts::FRAC_1_SQRT_2).abs() < tolerance, "gain at fc = {}", fit.amplitude);
     }
 }

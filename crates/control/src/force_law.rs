@@ -73,16 +73,9 @@ impl HybridForceLaw {
     /// for a Z axis pointing away from the surface.
     pub fn new(config: PidConfig, press_direction: f64) -> Result<Self, PidError> {
         if press_direction != 1.0 && press_direction != -1.0 {
-            return Err(PidError::BadValue {
-                field: "press_direction",
-                extra: " and ±1",
-                value: press_direction,
-            });
+            return Err(PidError::BadValue { field: "press_direction", extra: " and ±1", value: press_direction });
         }
-        Ok(Self {
-            pi: Pid::new(config)?,
-            press_direction,
-        })
+        Ok(Self { pi: Pid::new(config)?, press_direction })
     }
 
     /// The thesis's law for `body`: Table G.1 gains, per-tick integral, 100 Hz, no clamps.
@@ -114,12 +107,7 @@ mod tests {
     use super::*;
 
     fn input(target: f64, measured: f64, read: f64) -> ForceLawInput {
-        ForceLawInput {
-            target_force: target,
-            target_force_rate: 0.0,
-            measured_force: measured,
-            read_coordinate: read,
-        }
+        ForceLawInput { target_force: target, target_force_rate: 0.0, measured_force: measured, read_coordinate: read }
     }
 
     #[test]

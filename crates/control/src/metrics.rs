@@ -86,15 +86,10 @@ pub fn tracking_metrics(
     if n < 2 {
         return Err(MetricsError::TooFewSamples { needed: 2, got: n });
     }
-    let errors: Vec<f64> = (first..t.len())
-        .map(|i| (measured[i] - target[i]).abs())
-        .collect();
+    let errors: Vec<f64> = (first..t.len()).map(|i| (measured[i] - target[i]).abs()).collect();
     let times = &t[first..];
-    let integral_abs_error = times
-        .windows(2)
-        .zip(errors.windows(2))
-        .map(|(tw, ew)| 0.5 * (ew[0] + ew[1]) * (tw[1] - tw[0]))
-        .sum();
+    let integral_abs_error =
+        times.windows(2).zip(errors.windows(2)).map(|(tw, ew)| 0.5 * (ew[0] + ew[1]) * (tw[1] - tw[0])).sum();
     let mean_abs_error = errors.iter().sum::<f64>() / n as f64;
     let rms_error = (errors.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
     let max_abs_error = errors.iter().copied().fold(0.0, f64::max);
@@ -135,10 +130,7 @@ pub fn fit_sinusoid(t: &[f64], y: &[f64], frequency_hz: f64) -> Result<SinusoidF
     }
     check_series(t, &[("y", y)])?;
     if t.len() < 3 {
-        return Err(MetricsError::TooFewSamples {
-            needed: 3,
-            got: t.len(),
-        });
+        return Err(MetricsError::TooFewSamples { needed: 3, got: t.len() });
     }
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
     // Normal equations of the 3-column design [1, sin, cos]; the columns are bounded by 1,
@@ -214,11 +206,7 @@ pub fn frequency_response(
 fn check_series(t: &[f64], others: &[(&'static str, &[f64])]) -> Result<(), MetricsError> {
     for &(field, values) in others {
         if values.len() != t.len() {
-            return Err(MetricsError::LengthMismatch {
-                field,
-                expected: t.len(),
-                got: values.len(),
-            });
+            return Err(MetricsError::LengthMismatch { field, expected: t.len(), got: values.len() });
         }
     }
     for &(field, values) in std::iter::once(&("t", t)).chain(others) {
@@ -287,10 +275,7 @@ mod tests {
         let t = grid(201, 0.01);
         let target = vec![2.0; 201];
         // Large error during the approach (t < 1 s), linear ramp of error afterwards.
-        let measured: Vec<f64> = t
-            .iter()
-            .map(|&ti| if ti < 1.0 { 0.0 } else { 2.0 + (ti - 1.0) })
-            .collect();
+        let measured: Vec<f64> = t.iter().map(|&ti| if ti < 1.0 { 0.0 } else { 2.0 + (ti - 1.0) }).collect();
         let m = tracking_metrics(&t, &measured, &target, 1.0).unwrap();
         assert_eq!(m.samples, 101);
         // ∫₀¹ s ds = 0.5 exactly for the trapezoid rule on a linear function.
@@ -307,10 +292,7 @@ mod tests {
         let t = [0.0, 0.1, 0.2];
         assert!(matches!(
             tracking_metrics(&t, &[1.0, 2.0], &[1.0; 3], 0.0),
-            Err(MetricsError::LengthMismatch {
-                field: "measured",
-                ..
-            })
+            Err(MetricsError::LengthMismatch { field: "measured", .. })
         ));
         assert_eq!(
             tracking_metrics(&[0.0, 0.1, 0.1], &[1.0; 3], &[1.0; 3], 0.0).unwrap_err(),
@@ -318,15 +300,9 @@ mod tests {
         );
         assert_eq!(
             tracking_metrics(&t, &[1.0, f64::NAN, 1.0], &[1.0; 3], 0.0).unwrap_err(),
-            MetricsError::NonFinite {
-                field: "measured",
-                index: 1
-            }
+            MetricsError::NonFinite { field: "measured", index: 1 }
         );
-        assert!(matches!(
-            tracking_metrics(&t, &[1.0; 3], &[1.0; 3], 0.15),
-            Err(MetricsError::TooFewSamples { .. })
-        ));
+        assert!(matches!(tracking_metrics(&t, &[1.0; 3], &[1.0; 3], 0.15), Err(MetricsError::TooFewSamples { .. })));
         assert!(fit_sinusoid(&t, &[1.0; 3], 0.0).is_err());
     }
 
@@ -334,10 +310,7 @@ mod tests {
     fn sinusoid_fit_is_exact_on_synthetic_signal() {
         let t = grid(500, 0.01);
         let (f, a, amp, phi) = (1.3, 2.0, 0.7, -0.9);
-        let y: Vec<f64> = t
-            .iter()
-            .map(|&ti| a + amp * (2.0 * PI * f * ti + phi).sin())
-            .collect();
+        let y: Vec<f64> = t.iter().map(|&ti| a + amp * (2.0 * PI * f * ti + phi).sin()).collect();
         let fit = fit_sinusoid(&t, &y, f).unwrap();
         // Normal equations square the condition number (~10 here): ~1e-14 achievable.
         assert!((fit.offset - a).abs() < 1e-12);
@@ -350,10 +323,7 @@ mod tests {
         // Sampling exactly at the frequency: every sample has the same phase.
         let t = grid(50, 1.0);
         let y = vec![1.0; 50];
-        assert!(matches!(
-            fit_sinusoid(&t, &y, 1.0),
-            Err(MetricsError::SingularFit { .. })
-        ));
+        assert!(matches!(fit_sinusoid(&t, &y, 1.0), Err(MetricsError::SingularFit { .. })));
     }
 
     #[test]

@@ -131,24 +131,13 @@ impl Pid {
         validate_gains(&config.gains)?;
         finite("dt", config.dt)?;
         if config.dt <= 0.0 {
-            return Err(PidError::BadValue {
-                field: "dt",
-                extra: " and > 0",
-                value: config.dt,
-            });
+            return Err(PidError::BadValue { field: "dt", extra: " and > 0", value: config.dt });
         }
         check_limits("output_limits", config.output_limits)?;
         check_limits("integral_limits", config.integral_limits)?;
-        let derivative_filter = config
-            .derivative_filter_hz
-            .map(|fc| FirstOrderLowPass::new(fc, config.dt))
-            .transpose()?;
-        Ok(Self {
-            config,
-            integral: 0.0,
-            previous_measurement: None,
-            derivative_filter,
-        })
+        let derivative_filter =
+            config.derivative_filter_hz.map(|fc| FirstOrderLowPass::new(fc, config.dt)).transpose()?;
+        Ok(Self { config, integral: 0.0, previous_measurement: None, derivative_filter })
     }
 
     /// The configuration.
@@ -210,10 +199,7 @@ impl Pid {
             }
         }
         self.integral = integral;
-        clamp_opt(
-            proportional + integral + derivative,
-            self.config.output_limits,
-        )
+        clamp_opt(proportional + integral + derivative, self.config.output_limits)
     }
 }
 
@@ -225,15 +211,7 @@ fn clamp_opt(value: f64, limits: Option<(f64, f64)>) -> f64 {
 }
 
 fn finite(field: &'static str, value: f64) -> Result<(), PidError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(PidError::BadValue {
-            field,
-            extra: "",
-            value,
-        })
-    }
+    if value.is_finite() { Ok(()) } else { Err(PidError::BadValue { field, extra: "", value }) }
 }
 
 fn validate_gains(gains: &PidGains) -> Result<(), PidError> {
@@ -265,10 +243,7 @@ mod tests {
         assert!(Pid::new(pi_config(f64::NAN, 0.0)).is_err());
         let mut c = pi_config(1.0, 0.0);
         c.dt = 0.0;
-        assert!(matches!(
-            Pid::new(c),
-            Err(PidError::BadValue { field: "dt", .. })
-        ));
+        assert!(matches!(Pid::new(c), Err(PidError::BadValue { field: "dt", .. })));
         let mut c = pi_config(1.0, 0.0);
         c.output_limits = Some((1.0, -1.0));
         assert!(matches!(Pid::new(c), Err(PidError::BadLimits { .. })));
@@ -301,15 +276,7 @@ mod tests {
     #[test]
     fn time_form_scales_integral_and_derivative_by_dt() {
         let dt = 0.01;
-        let config = PidConfig::new(
-            PidGains {
-                kp: 0.0,
-                ki: 2.0,
-                kd: 0.5,
-            },
-            IntegralForm::Time,
-            dt,
-        );
+        let config = PidConfig::new(PidGains { kp: 0.0, ki: 2.0, kd: 0.5 }, IntegralForm::Time, dt);
         let mut pid = Pid::new(config).unwrap();
         // First tick: no derivative history; I = ki·e·dt.
         let u0 = pid.update(1.0, 0.0);
@@ -345,9 +312,7 @@ mod tests {
         for _ in 0..500 {
             pid.update(10.0, 0.0);
         }
-        (0..10_000)
-            .position(|_| pid.update(-1.0, 0.0) < 1.0)
-            .unwrap_or(10_000)
+        (0..10_000).position(|_| pid.update(-1.0, 0.0) < 1.0).unwrap_or(10_000)
     }
 
     #[test]
@@ -363,15 +328,7 @@ mod tests {
 
     #[test]
     fn derivative_acts_on_measurement_not_setpoint() {
-        let config = PidConfig::new(
-            PidGains {
-                kp: 0.0,
-                ki: 0.0,
-                kd: 1.0,
-            },
-            IntegralForm::PerTick,
-            0.01,
-        );
+        let config = PidConfig::new(PidGains { kp: 0.0, ki: 0.0, kd: 1.0 }, IntegralForm::PerTick, 0.01);
         let mut pid = Pid::new(config).unwrap();
         pid.update(0.0, 1.0);
         // Setpoint step with constant measurement: no derivative kick.
@@ -381,15 +338,7 @@ mod tests {
 
     #[test]
     fn derivative_filter_attenuates_alternating_noise() {
-        let mut config = PidConfig::new(
-            PidGains {
-                kp: 0.0,
-                ki: 0.0,
-                kd: 1.0,
-            },
-            IntegralForm::PerTick,
-            0.01,
-        );
+        let mut config = PidConfig::new(PidGains { kp: 0.0, ki: 0.0, kd: 1.0 }, IntegralForm::PerTick, 0.01);
         let mut raw = Pid::new(config.clone()).unwrap();
         config.derivative_filter_hz = Some(2.0);
         let mut filtered = Pid::new(config).unwrap();
@@ -403,10 +352,7 @@ mod tests {
             }
         }
         // At Nyquist the low-pass gain is α/(2−α) ≈ 0.07 for fc = 2 Hz, dt = 0.01 s.
-        assert!(
-            filtered_peak < 0.1 * raw_peak,
-            "{filtered_peak} vs {raw_peak}"
-        );
+        assert!(filtered_peak < 0.1 * raw_peak, "{filtered_peak} vs {raw_peak}");
     }
 
     #[test]

@@ -79,22 +79,14 @@ pub struct WilcoxonOptions {
 impl Default for WilcoxonOptions {
     /// scipy 1.17 defaults: exact up to 50 pairs, conditional exact up to 13, no correction.
     fn default() -> Self {
-        Self {
-            exact_max_n: 50,
-            tie_exact_max_n: 13,
-            continuity_correction: false,
-        }
+        Self { exact_max_n: 50, tie_exact_max_n: 13, continuity_correction: false }
     }
 }
 
 impl WilcoxonOptions {
     /// Older scipy rule: exact for n <= 25 without ties or zeros, else normal approximation.
     pub fn classic() -> Self {
-        Self {
-            exact_max_n: 25,
-            tie_exact_max_n: 0,
-            continuity_correction: false,
-        }
+        Self { exact_max_n: 25, tie_exact_max_n: 0, continuity_correction: false }
     }
 }
 
@@ -135,16 +127,9 @@ pub struct WilcoxonResult {
 }
 
 /// Paired test on `x − y`.
-pub fn wilcoxon_paired(
-    x: &[f64],
-    y: &[f64],
-    options: &WilcoxonOptions,
-) -> Result<WilcoxonResult, StatsError> {
+pub fn wilcoxon_paired(x: &[f64], y: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult, StatsError> {
     if x.len() != y.len() {
-        return Err(StatsError::LengthMismatch {
-            x: x.len(),
-            y: y.len(),
-        });
+        return Err(StatsError::LengthMismatch { x: x.len(), y: y.len() });
     }
     check_finite("x", x)?;
     check_finite("y", y)?;
@@ -173,12 +158,7 @@ pub fn wilcoxon(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult, 
     let magnitudes: Vec<f64> = nonzero.iter().map(|v| v.abs()).collect();
     let (ranks, tie_sizes) = average_ranks(&magnitudes);
     let has_ties = tie_sizes.iter().any(|&t| t > 1);
-    let w_plus: f64 = ranks
-        .iter()
-        .zip(&nonzero)
-        .filter(|(_, v)| **v > 0.0)
-        .map(|(r, _)| r)
-        .sum();
+    let w_plus: f64 = ranks.iter().zip(&nonzero).filter(|(_, v)| **v > 0.0).map(|(r, _)| r).sum();
     let total = (n * (n + 1)) as f64 / 2.0;
     let w_minus = total - w_plus;
 
@@ -220,10 +200,7 @@ pub fn wilcoxon(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult, 
 /// Limited to n <= [`MAX_EXACT_N`] so that the counts (≤ 2ⁿ) stay exact.
 pub fn signed_rank_counts(n: usize) -> Result<Vec<u64>, StatsError> {
     if n > MAX_EXACT_N {
-        return Err(StatsError::ExactTooLarge {
-            max: MAX_EXACT_N,
-            got: n,
-        });
+        return Err(StatsError::ExactTooLarge { max: MAX_EXACT_N, got: n });
     }
     let max_sum = n * (n + 1) / 2;
     let mut counts = vec![0u64; max_sum + 1];
@@ -418,12 +395,7 @@ pub fn box_plot(values: &[f64]) -> Result<BoxPlotSummary, StatsError> {
     let q3 = quantile_sorted(&sorted, 0.75)?;
     let iqr = q3 - q1;
     let (fence_low, fence_high) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
-    let inside = || {
-        sorted
-            .iter()
-            .copied()
-            .filter(|v| *v >= fence_low && *v <= fence_high)
-    };
+    let inside = || sorted.iter().copied().filter(|v| *v >= fence_low && *v <= fence_high);
     // The quartiles lie within the data, so at least the median's neighbours are inside.
     let whisker_low = inside().next().unwrap_or(q1);
     let whisker_high = inside().next_back().unwrap_or(q3);
@@ -437,11 +409,7 @@ pub fn box_plot(values: &[f64]) -> Result<BoxPlotSummary, StatsError> {
         mean: sorted.iter().sum::<f64>() / sorted.len() as f64,
         whisker_low,
         whisker_high,
-        outliers: sorted
-            .iter()
-            .copied()
-            .filter(|v| *v < fence_low || *v > fence_high)
-            .collect(),
+        outliers: sorted.iter().copied().filter(|v| *v < fence_low || *v > fence_high).collect(),
     })
 }
 
@@ -470,10 +438,7 @@ mod tests {
     fn brute_force_counts(ranks: &[f64]) -> std::collections::BTreeMap<i64, u64> {
         let mut counts = std::collections::BTreeMap::new();
         for mask in 0u32..(1 << ranks.len()) {
-            let doubled: f64 = (0..ranks.len())
-                .filter(|i| mask & (1 << i) != 0)
-                .map(|i| 2.0 * ranks[i])
-                .sum();
+            let doubled: f64 = (0..ranks.len()).filter(|i| mask & (1 << i) != 0).map(|i| 2.0 * ranks[i]).sum();
             *counts.entry(doubled.round() as i64).or_insert(0) += 1;
         }
         counts
@@ -509,17 +474,10 @@ mod tests {
             let dp = signed_rank_counts(n).unwrap();
             assert_eq!(dp.len(), n * (n + 1) / 2 + 1);
             for (w, &c) in dp.iter().enumerate() {
-                assert_eq!(
-                    brute.get(&(2 * w as i64)).copied().unwrap_or(0),
-                    c,
-                    "n={n} w={w}"
-                );
+                assert_eq!(brute.get(&(2 * w as i64)).copied().unwrap_or(0), c, "n={n} w={w}");
             }
             for w in 0..=n * (n + 1) / 2 {
-                assert_eq!(
-                    exact_two_sided_p(n, w).unwrap(),
-                    brute_force_p(&ranks, w as f64)
-                );
+                assert_eq!(exact_two_sided_p(n, w).unwrap(), brute_force_p(&ranks, w as f64));
             }
         }
     }
@@ -530,11 +488,7 @@ mod tests {
         let r = wilcoxon(&[1.0, 2.0, 3.0, 4.0, 5.0], &WilcoxonOptions::default()).unwrap();
         assert_eq!(r.p_value, 0.0625);
         // n = 6, one negative smallest: W⁻ = 1; P(W ≤ 1) = 2/64, two-sided 4/64 = 0.0625.
-        let r = wilcoxon(
-            &[-1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
-            &WilcoxonOptions::default(),
-        )
-        .unwrap();
+        let r = wilcoxon(&[-1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &WilcoxonOptions::default()).unwrap();
         assert_eq!(r.statistic, 1.0);
         assert_eq!(r.p_value, 0.0625);
         // n = 8, W⁻ = 3 (ranks {3} or {1,2}): P(W ≤ 3) = 5/256 → 10/256.
@@ -543,11 +497,7 @@ mod tests {
         assert_eq!(r.statistic, 3.0);
         assert_eq!(r.p_value, 10.0 / 256.0);
         // Balanced: p = 1 (clipped).
-        let r = wilcoxon(
-            &[1.0, -2.0, -3.0, 4.0, 5.0, -6.0],
-            &WilcoxonOptions::default(),
-        )
-        .unwrap();
+        let r = wilcoxon(&[1.0, -2.0, -3.0, 4.0, 5.0, -6.0], &WilcoxonOptions::default()).unwrap();
         assert_eq!(r.p_value, 1.0);
     }
 
@@ -555,13 +505,7 @@ mod tests {
     fn reproduces_thesis_appendix_g_p_values() {
         // Tables G.2/G.3 (10 movements, MATLAB signrank exact, rounded to 4 digits):
         // each p is 2·#{subsets of 1..10 with sum ≤ W}/1024 for the W below.
-        for (w, thesis_p) in [
-            (1, 0.0039),
-            (3, 0.0098),
-            (4, 0.0137),
-            (0, 0.0020),
-            (10, 0.0840),
-        ] {
+        for (w, thesis_p) in [(1, 0.0039), (3, 0.0098), (4, 0.0137), (0, 0.0020), (10, 0.0840)] {
             let p = exact_two_sided_p(10, w).unwrap();
             assert!((p - thesis_p).abs() < 0.5e-4, "W={w}: {p} vs {thesis_p}");
         }
@@ -570,9 +514,7 @@ mod tests {
     #[test]
     fn ties_switch_to_normal_approximation_with_tie_correction() {
         // 15 pairs with a tie: n > 13, so normal approximation.
-        let d: Vec<f64> = (1..=15)
-            .map(|i| if i == 2 { 1.0 } else { i as f64 })
-            .collect();
+        let d: Vec<f64> = (1..=15).map(|i| if i == 2 { 1.0 } else { i as f64 }).collect();
         let r = wilcoxon(&d, &WilcoxonOptions::default()).unwrap();
         assert_eq!(r.method, WilcoxonMethod::Normal);
         assert!(r.has_ties);
@@ -581,10 +523,7 @@ mod tests {
         let z = (120.0 - 60.0) / ((7440.0f64 - 3.0) / 24.0).sqrt();
         assert!((r.z.unwrap() - z).abs() < 1e-12);
         assert!((r.p_value - 2.0 * normal_sf(z)).abs() < 1e-15);
-        let corrected = WilcoxonOptions {
-            continuity_correction: true,
-            ..WilcoxonOptions::default()
-        };
+        let corrected = WilcoxonOptions { continuity_correction: true, ..WilcoxonOptions::default() };
         let rc = wilcoxon(&d, &corrected).unwrap();
         let zc = (120.0 - 0.5 - 60.0) / ((7440.0f64 - 3.0) / 24.0).sqrt();
         assert!((rc.z.unwrap() - zc).abs() < 1e-12);
@@ -607,9 +546,7 @@ mod tests {
 
     #[test]
     fn large_samples_use_normal_approximation() {
-        let d: Vec<f64> = (1..=60)
-            .map(|i| if i % 3 == 0 { -(i as f64) } else { i as f64 })
-            .collect();
+        let d: Vec<f64> = (1..=60).map(|i| if i % 3 == 0 { -(i as f64) } else { i as f64 }).collect();
         let r = wilcoxon(&d, &WilcoxonOptions::default()).unwrap();
         assert_eq!(r.method, WilcoxonMethod::Normal);
         assert_eq!(r.w_plus + r.w_minus, 1830.0);
@@ -619,29 +556,14 @@ mod tests {
     fn rejects_bad_input() {
         let o = WilcoxonOptions::default();
         assert_eq!(wilcoxon(&[], &o).unwrap_err(), StatsError::Empty("d"));
-        assert_eq!(
-            wilcoxon(&[0.0, 0.0], &o).unwrap_err(),
-            StatsError::AllZero(2)
-        );
-        assert!(matches!(
-            wilcoxon_paired(&[1.0], &[1.0, 2.0], &o),
-            Err(StatsError::LengthMismatch { .. })
-        ));
+        assert_eq!(wilcoxon(&[0.0, 0.0], &o).unwrap_err(), StatsError::AllZero(2));
+        assert!(matches!(wilcoxon_paired(&[1.0], &[1.0, 2.0], &o), Err(StatsError::LengthMismatch { .. })));
         assert!(matches!(
             wilcoxon_paired(&[1.0, f64::NAN], &[1.0, 2.0], &o),
-            Err(StatsError::NonFinite {
-                field: "x",
-                index: 1
-            })
+            Err(StatsError::NonFinite { field: "x", index: 1 })
         ));
-        let big = WilcoxonOptions {
-            exact_max_n: 100,
-            ..o
-        };
-        assert!(matches!(
-            wilcoxon(&[1.0], &big),
-            Err(StatsError::ExactTooLarge { .. })
-        ));
+        let big = WilcoxonOptions { exact_max_n: 100, ..o };
+        assert!(matches!(wilcoxon(&[1.0], &big), Err(StatsError::ExactTooLarge { .. })));
         assert!(signed_rank_counts(MAX_EXACT_N + 1).is_err());
     }
 
@@ -661,10 +583,7 @@ mod tests {
         for (x, expected) in cases {
             let got = erfc(x);
             // 1e-14 relative: a few ulps of the series/continued-fraction evaluation.
-            assert!(
-                (got - expected).abs() <= 1e-14 * expected,
-                "erfc({x}) = {got}"
-            );
+            assert!((got - expected).abs() <= 1e-14 * expected, "erfc({x}) = {got}");
         }
     }
 

@@ -9,9 +9,7 @@ pub enum TrajectoryError {
     #[error("linear segments: field `waypoints` needs at least 2 points, got {0}")]
     TooFewWaypoints(usize),
     /// `durations` does not have one entry per segment.
-    #[error(
-        "linear segments: field `durations` needs {expected} entries (one per segment), got {got}"
-    )]
+    #[error("linear segments: field `durations` needs {expected} entries (one per segment), got {got}")]
     DurationCount {
         /// Number of segments.
         expected: usize,
@@ -107,10 +105,7 @@ impl<V: TrajectoryValue> LinearSegments<V> {
             return Err(TrajectoryError::TooFewWaypoints(waypoints.len()));
         }
         if durations.len() != waypoints.len() - 1 {
-            return Err(TrajectoryError::DurationCount {
-                expected: waypoints.len() - 1,
-                got: durations.len(),
-            });
+            return Err(TrajectoryError::DurationCount { expected: waypoints.len() - 1, got: durations.len() });
         }
         if !waypoints.iter().all(TrajectoryValue::is_finite) {
             return Err(TrajectoryError::NonFinite { field: "waypoints" });
@@ -152,13 +147,7 @@ impl LinearSegments<[f64; 2]> {
     /// The thesis's sliding path (Fig. 5.2) in the PSM base frame, metres:
     /// (0.07, 0.05) → (0.05, −0.03) → (−0.01, 0.08) → (−0.08, 0.05) → (0.02, −0.02), 6 s each.
     pub fn thesis_path() -> Self {
-        let waypoints = vec![
-            [0.07, 0.05],
-            [0.05, -0.03],
-            [-0.01, 0.08],
-            [-0.08, 0.05],
-            [0.02, -0.02],
-        ];
+        let waypoints = vec![[0.07, 0.05], [0.05, -0.03], [-0.01, 0.08], [-0.08, 0.05], [0.02, -0.02]];
         let starts = vec![0.0, 6.0, 12.0, 18.0, 24.0];
         Self { waypoints, starts }
     }
@@ -176,11 +165,7 @@ impl<V: TrajectoryValue> Trajectory for LinearSegments<V> {
         }
         let i = self.segment(t);
         let (t0, t1) = (self.starts[i], self.starts[i + 1]);
-        V::lerp(
-            self.waypoints[i],
-            self.waypoints[i + 1],
-            (t - t0) / (t1 - t0),
-        )
+        V::lerp(self.waypoints[i], self.waypoints[i + 1], (t - t0) / (t1 - t0))
     }
 
     fn rate(&self, t: f64) -> V {
@@ -226,12 +211,7 @@ pub struct Sinusoid<V> {
 
 impl<V: TrajectoryValue> Sinusoid<V> {
     /// A sinusoid; `frequency_hz` must be > 0.
-    pub fn new(
-        offset: V,
-        amplitude: V,
-        frequency_hz: f64,
-        phase_rad: f64,
-    ) -> Result<Self, TrajectoryError> {
+    pub fn new(offset: V, amplitude: V, frequency_hz: f64, phase_rad: f64) -> Result<Self, TrajectoryError> {
         positive("frequency_hz", frequency_hz)?;
         if !offset.is_finite() {
             return Err(TrajectoryError::NonFinite { field: "offset" });
@@ -242,12 +222,7 @@ impl<V: TrajectoryValue> Sinusoid<V> {
         if !phase_rad.is_finite() {
             return Err(TrajectoryError::NonFinite { field: "phase_rad" });
         }
-        Ok(Self {
-            offset,
-            amplitude,
-            frequency_hz,
-            phase_rad,
-        })
+        Ok(Self { offset, amplitude, frequency_hz, phase_rad })
     }
 
     /// Frequency in Hz.
@@ -290,9 +265,7 @@ impl<V: TrajectoryValue> Default for Sequence<V> {
 impl<V: TrajectoryValue> std::fmt::Debug for Sequence<V> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let durations: Vec<f64> = self.pieces.iter().map(|p| p.1).collect();
-        f.debug_struct("Sequence")
-            .field("durations", &durations)
-            .finish()
+        f.debug_struct("Sequence").field("durations", &durations).finish()
     }
 }
 
@@ -303,25 +276,16 @@ impl<V: TrajectoryValue> Sequence<V> {
     }
 
     /// Appends `piece`, played for `duration` seconds.
-    pub fn then(
-        mut self,
-        piece: impl Trajectory<Value = V> + 'static,
-        duration: f64,
-    ) -> Result<Self, TrajectoryError> {
+    pub fn then(mut self, piece: impl Trajectory<Value = V> + 'static, duration: f64) -> Result<Self, TrajectoryError> {
         positive("duration", duration)?;
         self.pieces.push((Box::new(piece), duration));
         Ok(self)
     }
 
     /// Appends `piece` for its natural duration; fails if it has none.
-    pub fn then_whole(
-        self,
-        piece: impl Trajectory<Value = V> + 'static,
-    ) -> Result<Self, TrajectoryError> {
+    pub fn then_whole(self, piece: impl Trajectory<Value = V> + 'static) -> Result<Self, TrajectoryError> {
         let index = self.pieces.len();
-        let duration = piece
-            .duration()
-            .ok_or(TrajectoryError::Unbounded { index })?;
+        let duration = piece.duration().ok_or(TrajectoryError::Unbounded { index })?;
         self.then(piece, duration)
     }
 
@@ -359,11 +323,7 @@ impl<V: TrajectoryValue> Trajectory for Sequence<V> {
 }
 
 fn positive(field: &'static str, value: f64) -> Result<(), TrajectoryError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(TrajectoryError::NonPositive { field, value })
-    }
+    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(TrajectoryError::NonPositive { field, value }) }
 }
 
 #[cfg(test)]
@@ -403,25 +363,15 @@ mod tests {
 
     #[test]
     fn linear_segments_validate_input() {
-        assert_eq!(
-            LinearSegments::new(vec![1.0], &[]).unwrap_err(),
-            TrajectoryError::TooFewWaypoints(1)
-        );
-        assert!(matches!(
-            LinearSegments::new(vec![1.0, 2.0], &[1.0, 1.0]),
-            Err(TrajectoryError::DurationCount { .. })
-        ));
+        assert_eq!(LinearSegments::new(vec![1.0], &[]).unwrap_err(), TrajectoryError::TooFewWaypoints(1));
+        assert!(matches!(LinearSegments::new(vec![1.0, 2.0], &[1.0, 1.0]), Err(TrajectoryError::DurationCount { .. })));
         assert!(LinearSegments::new(vec![1.0, 2.0], &[0.0]).is_err());
         assert!(LinearSegments::new(vec![[1.0, f64::NAN, 0.0], [0.0; 3]], &[1.0]).is_err());
     }
 
     #[test]
     fn three_d_segments_with_unequal_durations() {
-        let path = LinearSegments::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [1.0, 2.0, 5.0]],
-            &[1.0, 4.0],
-        )
-        .unwrap();
+        let path = LinearSegments::new(vec![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [1.0, 2.0, 5.0]], &[1.0, 4.0]).unwrap();
         assert_eq!(path.sample(0.5), [0.5, 1.0, 1.5]);
         assert_eq!(path.sample(3.0), [1.0, 2.0, 4.0]);
         assert_eq!(path.rate(3.0), [0.0, 0.0, 0.5]);
@@ -459,10 +409,7 @@ mod tests {
         assert!((seq.sample(4.25) - 4.0).abs() < 1e-15);
         // Past the end, the last piece keeps going: local time 6.25 → sin(2π·6.25) = 1.
         assert!((seq.sample(10.25) - 4.0).abs() < 1e-12);
-        assert!(matches!(
-            Sequence::new().then_whole(Hold(0.0)),
-            Err(TrajectoryError::Unbounded { index: 0 })
-        ));
+        assert!(matches!(Sequence::new().then_whole(Hold(0.0)), Err(TrajectoryError::Unbounded { index: 0 })));
         assert!(Sequence::new().then(Hold(0.0), -1.0).is_err());
         assert_eq!(Sequence::<f64>::new().sample(1.0), 0.0);
     }

@@ -53,10 +53,7 @@ fn expected_method(name: &str) -> WilcoxonMethod {
 /// relative leaves room only for rounding, not for a different formula or tie handling.
 fn assert_close(name: &str, what: &str, got: f64, expected: f64) {
     let tolerance = 1e-12 * expected.abs();
-    assert!(
-        (got - expected).abs() <= tolerance,
-        "{name} {what}: got {got}, scipy {expected}"
-    );
+    assert!((got - expected).abs() <= tolerance, "{name} {what}: got {got}, scipy {expected}");
 }
 
 #[test]
@@ -71,10 +68,7 @@ fn matches_scipy_defaults() {
 
 #[test]
 fn matches_scipy_with_continuity_correction() {
-    let options = WilcoxonOptions {
-        continuity_correction: true,
-        ..WilcoxonOptions::default()
-    };
+    let options = WilcoxonOptions { continuity_correction: true, ..WilcoxonOptions::default() };
     for case in CASES {
         let r = wilcoxon(case.d, &options).unwrap();
         assert_close(case.name, "p (corrected)", r.p_value, case.p_corrected);

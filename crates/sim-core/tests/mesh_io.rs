@@ -24,8 +24,7 @@ fn all_mesh_files() -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut queue = VecDeque::from([reference_root()]);
     while let Some(dir) = queue.pop_front() {
-        let entries = std::fs::read_dir(&dir)
-            .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
+        let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
         for entry in entries {
             let path = entry.expect("directory entry").path();
             if path.is_dir() {
@@ -36,19 +35,14 @@ fn all_mesh_files() -> Vec<PathBuf> {
         }
     }
     out.sort();
-    assert!(
-        out.len() > 40,
-        "expected the thesis meshes, found {}",
-        out.len()
-    );
+    assert!(out.len() > 40, "expected the thesis meshes, found {}", out.len());
     out
 }
 
 /// Blender writes an empty placeholder 3DS (main + version + empty editor chunk, 22 bytes) for
 /// each collision shape of these files.
 fn is_empty_collision_placeholder(path: &Path) -> bool {
-    path.file_name()
-        .is_some_and(|n| n.to_string_lossy().contains("_coll_shape_"))
+    path.file_name().is_some_and(|n| n.to_string_lossy().contains("_coll_shape_"))
 }
 
 /// Meshes that the thesis description files (BODIES_EXPERIMENTS/*.yaml, PSM_CONFIGS_EXP/*.yaml)
@@ -120,11 +114,7 @@ fn distance_two_pairs_by_bfs(mesh: &TriMesh) -> Vec<[u32; 2]> {
                 }
             }
         }
-        pairs.extend(
-            (s + 1..n)
-                .filter(|&t| dist[t] == 2)
-                .map(|t| [s as u32, t as u32]),
-        );
+        pairs.extend((s + 1..n).filter(|&t| dist[t] == 2).map(|t| [s as u32, t as u32]));
     }
     pairs
 }
@@ -132,11 +122,7 @@ fn distance_two_pairs_by_bfs(mesh: &TriMesh) -> Vec<[u32; 2]> {
 #[test]
 fn every_thesis_mesh_loads_with_a_plausible_size() {
     for path in all_mesh_files() {
-        let name = path
-            .strip_prefix(reference_root())
-            .unwrap()
-            .display()
-            .to_string();
+        let name = path.strip_prefix(reference_root()).unwrap().display().to_string();
         if is_empty_collision_placeholder(&path) {
             match load_mesh(&path) {
                 Err(MeshError::Empty { path: Some(p) }) => assert_eq!(p, path),
@@ -165,14 +151,8 @@ fn every_thesis_mesh_loads_with_a_plausible_size() {
         // The Blender add-on's working files (shapes/, test_normal/) are not loaded by any scene
         // (shapes/Cheese_001.3DS is 2.47 m wide) and are only printed.
         if is_scene_mesh(&path) {
-            assert!(
-                size.max_element() >= 1e-3,
-                "{name}: largest extent {size} below 1 mm"
-            );
-            assert!(
-                size.max_element() <= 2.0,
-                "{name}: largest extent {size} above 2 m"
-            );
+            assert!(size.max_element() >= 1e-3, "{name}: largest extent {size} below 1 mm");
+            assert!(size.max_element() <= 2.0, "{name}: largest extent {size} above 2 m");
         }
         assert!(welded.vertices.len() <= raw.vertices.len());
         assert_eq!(welded.triangles.len(), raw.triangles.len());
@@ -193,10 +173,7 @@ fn every_low_resolution_mesh_passes_full_validation() {
         if let Err(e) = mesh.validate() {
             panic!("{}", e.in_file(&path));
         }
-        mesh.weld(0.0)
-            .mesh
-            .validate()
-            .unwrap_or_else(|e| panic!("{} after weld: {e}", path.display()));
+        mesh.weld(0.0).mesh.validate().unwrap_or_else(|e| panic!("{} after weld: {e}", path.display()));
     }
 }
 
@@ -208,25 +185,11 @@ fn high_resolution_tip_ball_has_degenerate_slivers_that_validate_reports() {
     let mesh = load(&path);
     match mesh.validate().map_err(|e| e.in_file(&path)) {
         Err(e @ MeshError::Degenerate { .. }) => {
-            let MeshError::Degenerate {
-                triangle,
-                area,
-                min_area,
-                ref path,
-            } = e
-            else {
-                unreachable!()
-            };
+            let MeshError::Degenerate { triangle, area, min_area, ref path } = e else { unreachable!() };
             assert!(area <= min_area);
             assert!(triangle < mesh.triangles.len());
-            assert_eq!(
-                path.as_deref(),
-                Some(&*shapes_dir().join("psm_modified/high_res/tip_ball.STL"))
-            );
-            assert!(
-                e.to_string().contains("tip_ball.STL")
-                    && e.to_string().contains(&format!("triangle {triangle}"))
-            );
+            assert_eq!(path.as_deref(), Some(&*shapes_dir().join("psm_modified/high_res/tip_ball.STL")));
+            assert!(e.to_string().contains("tip_ball.STL") && e.to_string().contains(&format!("triangle {triangle}")));
         }
         other => panic!("expected a degenerate triangle, got {other:?}"),
     }
@@ -244,32 +207,18 @@ fn closed_solids_are_watertight_after_welding_with_positive_volume() {
     ];
     for path in solids {
         let welded = load(&path).weld(0.0).mesh;
-        let bad: Vec<_> = welded
-            .edge_triangle_counts()
-            .into_iter()
-            .filter(|&(_, n)| n != 2)
-            .collect();
-        assert!(
-            bad.is_empty(),
-            "{}: edges not shared by exactly 2 triangles: {bad:?}",
-            path.display()
-        );
+        let bad: Vec<_> = welded.edge_triangle_counts().into_iter().filter(|&(_, n)| n != 2).collect();
+        assert!(bad.is_empty(), "{}: edges not shared by exactly 2 triangles: {bad:?}", path.display());
         assert!(welded.is_closed());
         let (lo, hi) = welded.aabb();
         let box_volume = (hi - lo).element_product();
         let v = welded.volume();
         // A solid fills part of its bounding box: more than nothing, at most all of it.
-        assert!(
-            v > 0.0 && v <= box_volume,
-            "{}: volume {v} vs box {box_volume}",
-            path.display()
-        );
+        assert!(v > 0.0 && v <= box_volume, "{}: volume {v} vs box {box_volume}", path.display());
     }
     // The add-on's working copy of another sponge shape is closed but wound clockwise (inward
     // normals), so its signed volume is negative: a soft-body builder must check orientation.
-    let inward = load(&shapes_dir().join("shapes/low_res/Cheese_001.3DS"))
-        .weld(0.0)
-        .mesh;
+    let inward = load(&shapes_dir().join("shapes/low_res/Cheese_001.3DS")).weld(0.0).mesh;
     assert!(inward.is_closed());
     let (lo, hi) = inward.aabb();
     assert!(inward.volume() < 0.0 && -inward.volume() <= (hi - lo).element_product());
@@ -278,21 +227,11 @@ fn closed_solids_are_watertight_after_welding_with_positive_volume() {
 #[test]
 fn cloth_meshes_are_open_flat_sheets() {
     for name in ["aim-cloth.OBJ", "aim-cloth2.OBJ"] {
-        let welded = load(&bodies_dir().join("low_res").join(name))
-            .weld(0.0)
-            .mesh;
-        let boundary = welded
-            .edge_triangle_counts()
-            .iter()
-            .filter(|&&(_, n)| n == 1)
-            .count();
+        let welded = load(&bodies_dir().join("low_res").join(name)).weld(0.0).mesh;
+        let boundary = welded.edge_triangle_counts().iter().filter(|&&(_, n)| n == 1).count();
         assert!(boundary > 0, "{name}: a cloth has a boundary");
         assert!(welded.edge_triangle_counts().iter().all(|&(_, n)| n <= 2));
-        assert_eq!(
-            extent(&welded).z,
-            0.0,
-            "{name}: the cloth is modelled flat in z = 0"
-        );
+        assert_eq!(extent(&welded).z, 0.0, "{name}: the cloth is modelled flat in z = 0");
     }
     let sheet = load(&shapes_dir().join("test_normal/low_res/aim-cloth.3DS"));
     assert_eq!(extent(&sheet).z, 0.0);
@@ -329,10 +268,7 @@ fn sponge_3ds_and_stl_agree_so_3ds_vertices_are_already_in_object_coordinates() 
         let width = extent(&stl.scaled(Vector::splat(scale))).x;
         println!("{yaml}: scale {scale}, sponge {width:.4} m wide");
         // A sponge wider than a PSM's reach (about 0.3 m) and no bigger than the 2 m table.
-        assert!(
-            (0.3..=2.0).contains(&width),
-            "{yaml}: sponge width {width} m"
-        );
+        assert!((0.3..=2.0).contains(&width), "{yaml}: sponge width {width} m");
     }
 }
 
@@ -355,12 +291,7 @@ fn soft_body_mesh_counts() {
         // 1 µm is 1000x below the shortest edge of these meshes and 100x above f32 rounding of
         // a 1 m coordinate, so it only merges copies of one point.
         let near = raw.weld(1e-6);
-        assert_eq!(
-            welded,
-            near,
-            "{}: tolerance welding found extra merges",
-            path.display()
-        );
+        assert_eq!(welded, near, "{}: tolerance welding found extra merges", path.display());
         let m = &welded.mesh;
         let edges = m.unique_edges();
         let bending = m.bending_pairs();
@@ -387,11 +318,7 @@ fn cube_volume_area_edges_and_bending_pairs() {
     assert_eq!(cube.area(), 6.0);
     assert_eq!(cube.aabb(), (Vector::ZERO, Vector::ONE));
     let edges = cube.unique_edges();
-    assert_eq!(
-        edges.len(),
-        12 + 6,
-        "12 cube edges and one diagonal per face"
-    );
+    assert_eq!(edges.len(), 12 + 6, "12 cube edges and one diagonal per face");
     assert!(edges.windows(2).all(|w| w[0] < w[1]) && edges.iter().all(|[a, b]| a < b));
     assert!(cube.is_closed());
     let bending = cube.bending_pairs();
@@ -401,26 +328,16 @@ fn cube_volume_area_edges_and_bending_pairs() {
     assert!(bending.iter().all(|p| edges.binary_search(p).is_err()));
 
     // Reversed winding flips the sign; scaling multiplies by the product of the factors.
-    let inverted = TriMesh::new(
-        cube.vertices.clone(),
-        cube.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect(),
-    );
+    let inverted = TriMesh::new(cube.vertices.clone(), cube.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect());
     assert_eq!(inverted.volume(), -1.0);
     assert_eq!(cube.scaled(Vector::new(2.0, 3.0, 4.0)).volume(), 24.0);
-    assert_eq!(
-        cube.scaled(Vector::new(-1.0, 1.0, 1.0)).volume(),
-        1.0,
-        "a mirror keeps outward winding"
-    );
+    assert_eq!(cube.scaled(Vector::new(-1.0, 1.0, 1.0)).volume(), 1.0, "a mirror keeps outward winding");
 }
 
 #[test]
 fn rigid_transform_moves_the_box_and_keeps_volume() {
     let cube = unit_cube();
-    let pose = Pose::from_parts(
-        Vector::new(0.5, -0.25, 0.015),
-        Rotation::from_rotation_z(0.7),
-    );
+    let pose = Pose::from_parts(Vector::new(0.5, -0.25, 0.015), Rotation::from_rotation_z(0.7));
     let moved = cube.transformed(&pose);
     for (a, b) in cube.vertices.iter().zip(&moved.vertices) {
         assert_eq!(pose.transform_point(*a), *b);
@@ -437,17 +354,11 @@ fn weld_numbers_vertices_in_order_of_first_corner_appearance() {
     let q = |y: f64| Vector::new(0.0, y, 0.0);
     // The vertex array is deliberately not in corner order, holds a duplicate of the
     // position of vertex 3, and one vertex no triangle uses.
-    let raw = TriMesh::new(
-        vec![p(5.0), q(1.0), p(1.0), p(0.0), p(9.0), p(0.0)],
-        vec![[3, 2, 1], [5, 1, 0]],
-    );
+    let raw = TriMesh::new(vec![p(5.0), q(1.0), p(1.0), p(0.0), p(9.0), p(0.0)], vec![[3, 2, 1], [5, 1, 0]]);
     let w = raw.weld(0.0);
     assert_eq!(w.mesh.vertices, vec![p(0.0), p(1.0), q(1.0), p(5.0)]);
     assert_eq!(w.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
-    assert_eq!(
-        w.original_to_welded,
-        vec![3, 2, 1, 0, WeldedMesh::UNREFERENCED, 0]
-    );
+    assert_eq!(w.original_to_welded, vec![3, 2, 1, 0, WeldedMesh::UNREFERENCED, 0]);
 }
 
 #[test]
@@ -460,21 +371,11 @@ fn weld_tolerance_merges_across_grid_cells_and_keeps_the_first_position() {
     let raw = TriMesh::new(vec![a, b, far, Vector::Y], vec![[0, 2, 3], [1, 2, 3]]);
     let w = raw.weld(tol);
     assert_eq!(w.original_to_welded, vec![0, 0, 1, 2]);
-    assert_eq!(
-        w.mesh.vertices[0], a,
-        "a welded vertex keeps its first position"
-    );
+    assert_eq!(w.mesh.vertices[0], a, "a welded vertex keeps its first position");
     // Exact welding keeps them apart, and -0.0 equals 0.0.
     assert_eq!(raw.weld(0.0).mesh.vertices.len(), 4);
-    let zeros = TriMesh::new(
-        vec![
-            Vector::new(-0.0, 0.0, 0.0),
-            Vector::ZERO,
-            Vector::X,
-            Vector::Y,
-        ],
-        vec![[0, 2, 3], [1, 3, 2]],
-    );
+    let zeros =
+        TriMesh::new(vec![Vector::new(-0.0, 0.0, 0.0), Vector::ZERO, Vector::X, Vector::Y], vec![[0, 2, 3], [1, 3, 2]]);
     assert_eq!(zeros.weld(0.0).mesh.vertices.len(), 3);
 }
 
@@ -484,22 +385,15 @@ fn cloth_weld_order_reproduces_the_renumbered_cloth_the_thesis_loads() {
     // aim-cloth.OBJ re-exported with its `v` lines renumbered; numbering aim-cloth.OBJ by first
     // appearance along the triangle corners gives exactly aim-cloth2's vertices in aim-cloth2's
     // order, so that is the numbering the fixed-node indices were written against.
-    let cloth = load(&bodies_dir().join("low_res/aim-cloth.OBJ"))
-        .weld(0.0)
-        .mesh;
-    let cloth2 = load(&bodies_dir().join("low_res/aim-cloth2.OBJ"))
-        .weld(0.0)
-        .mesh;
+    let cloth = load(&bodies_dir().join("low_res/aim-cloth.OBJ")).weld(0.0).mesh;
+    let cloth2 = load(&bodies_dir().join("low_res/aim-cloth2.OBJ")).weld(0.0).mesh;
     assert_eq!(cloth.vertices, cloth2.vertices);
     let text = std::fs::read_to_string(bodies_dir().join("low_res/aim-cloth2.OBJ")).unwrap();
     let file_order: Vec<Vector> = text
         .lines()
         .filter_map(|l| l.strip_prefix("v "))
         .map(|l| {
-            let c: Vec<f64> = l
-                .split_whitespace()
-                .map(|x| x.parse::<f32>().unwrap().into())
-                .collect();
+            let c: Vec<f64> = l.split_whitespace().map(|x| x.parse::<f32>().unwrap().into()).collect();
             Vector::new(c[0], c[1], c[2])
         })
         .collect();
@@ -509,11 +403,7 @@ fn cloth_weld_order_reproduces_the_renumbered_cloth_the_thesis_loads() {
 #[test]
 fn stl_weld_follows_the_triangle_corners_of_the_file() {
     let raw = load(&bodies_dir().join("low_res/Cheese.STL"));
-    assert_eq!(
-        raw.vertices.len(),
-        3 * raw.triangles.len(),
-        "STL stores three corners per triangle"
-    );
+    assert_eq!(raw.vertices.len(), 3 * raw.triangles.len(), "STL stores three corners per triangle");
     let w = raw.weld(0.0);
     // Welded vertex k is the k-th distinct position met walking the corners in file order.
     let mut seen: Vec<Vector> = Vec::new();
@@ -535,12 +425,7 @@ fn validation_names_the_offending_triangle_or_vertex() {
     mesh.vertices.push(Vector::new(0.5, 0.0, 0.0));
     mesh.triangles.push([0, 8, 1]);
     match mesh.validate() {
-        Err(MeshError::Degenerate {
-            triangle,
-            area,
-            path: None,
-            ..
-        }) => {
+        Err(MeshError::Degenerate { triangle, area, path: None, .. }) => {
             assert_eq!(triangle, 12);
             assert_eq!(area, 0.0);
         }
@@ -548,47 +433,29 @@ fn validation_names_the_offending_triangle_or_vertex() {
     }
     let mut repeated = unit_cube();
     repeated.triangles[5] = [4, 4, 7];
-    assert!(matches!(
-        repeated.validate(),
-        Err(MeshError::Degenerate { triangle: 5, .. })
-    ));
+    assert!(matches!(repeated.validate(), Err(MeshError::Degenerate { triangle: 5, .. })));
 
     // A sliver 1e-3 high on a 1 m base is a real (thin) triangle, 1e-9 high is not: f32
     // coordinates near 1 resolve about 1.2e-7.
     let sliver = |h: f64| {
         let mut m = unit_cube();
-        m.vertices
-            .extend([Vector::ZERO, Vector::X, Vector::new(0.5, h, 0.0)]);
+        m.vertices.extend([Vector::ZERO, Vector::X, Vector::new(0.5, h, 0.0)]);
         m.triangles.push([8, 9, 10]);
         m.validate()
     };
     assert!(sliver(1e-3).is_ok());
-    assert!(matches!(
-        sliver(1e-9),
-        Err(MeshError::Degenerate { triangle: 12, .. })
-    ));
+    assert!(matches!(sliver(1e-9), Err(MeshError::Degenerate { triangle: 12, .. })));
 
     let mut bad_index = unit_cube();
     bad_index.triangles[3] = [4, 6, 8];
     match bad_index.validate() {
-        Err(MeshError::IndexOutOfRange {
-            triangle: 3,
-            index: 8,
-            vertex_count: 8,
-            ..
-        }) => {}
+        Err(MeshError::IndexOutOfRange { triangle: 3, index: 8, vertex_count: 8, .. }) => {}
         other => panic!("{other:?}"),
     }
     let mut nan = unit_cube();
     nan.vertices[6].y = f64::NAN;
-    assert!(matches!(
-        nan.validate(),
-        Err(MeshError::NonFinite { vertex: 6, .. })
-    ));
-    assert!(matches!(
-        TriMesh::default().validate(),
-        Err(MeshError::Empty { path: None })
-    ));
+    assert!(matches!(nan.validate(), Err(MeshError::NonFinite { vertex: 6, .. })));
+    assert!(matches!(TriMesh::default().validate(), Err(MeshError::Empty { path: None })));
 }
 
 #[test]
@@ -606,14 +473,8 @@ fn missing_and_unsupported_files_are_reported_with_their_path() {
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(
-        MeshFormat::from_path(Path::new("a/b.3dS")).unwrap(),
-        MeshFormat::ThreeDs
-    );
-    assert_eq!(
-        MeshFormat::from_path(Path::new("x.Obj")).unwrap(),
-        MeshFormat::Obj
-    );
+    assert_eq!(MeshFormat::from_path(Path::new("a/b.3dS")).unwrap(), MeshFormat::ThreeDs);
+    assert_eq!(MeshFormat::from_path(Path::new("x.Obj")).unwrap(), MeshFormat::Obj);
     assert!(MeshFormat::from_path(Path::new("noext")).is_err());
 }
 
@@ -655,11 +516,7 @@ fn obj_face_indices_outside_the_file_are_parse_errors_naming_the_line() {
     }
     let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\n";
     let m = parse_mesh(quad.as_bytes(), MeshFormat::Obj, Path::new("quad.obj")).unwrap();
-    assert_eq!(
-        m.triangles,
-        vec![[0, 1, 2], [0, 2, 3]],
-        "fan triangulation from the first corner"
-    );
+    assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]], "fan triangulation from the first corner");
 }
 
 /// A 3DS chunk: id, total length, body.
@@ -721,21 +578,14 @@ fn three_ds_objects_are_merged_and_the_local_axis_is_reported_not_applied() {
     assert_eq!(objects[1].local_axis, None);
     let m = parse_mesh(&bytes, MeshFormat::ThreeDs, Path::new("x.3ds")).unwrap();
     assert_eq!(m.vertices.len(), 6);
-    assert_eq!(
-        m.vertices[1],
-        Vector::X,
-        "vertices as stored, matrix not applied"
-    );
+    assert_eq!(m.vertices[1], Vector::X, "vertices as stored, matrix not applied");
     assert_eq!(m.triangles, vec![[0, 1, 2], [5, 4, 3]]);
 
     let bad = tds_file(&[tds_object("bad", &tri, &[[0, 1, 3]], &[])]);
     match parse_mesh(&bad, MeshFormat::ThreeDs, Path::new("bad.3ds")) {
         Err(MeshError::Parse { path, message }) => {
             assert_eq!(path, Path::new("bad.3ds"));
-            assert!(
-                message.contains("face 0") && message.contains("bad"),
-                "{message}"
-            );
+            assert!(message.contains("face 0") && message.contains("bad"), "{message}");
         }
         other => panic!("{other:?}"),
     }
@@ -763,17 +613,11 @@ fn truncated_real_files_give_parse_errors_never_panics() {
             }
         }
     }
-    for path in [
-        bodies_dir().join("low_res/Cheese.STL"),
-        shapes_dir().join("psm_modified/low_res/tool yaw link.STL"),
-    ] {
+    for path in [bodies_dir().join("low_res/Cheese.STL"), shapes_dir().join("psm_modified/low_res/tool yaw link.STL")] {
         let bytes = std::fs::read(&path).unwrap();
         for cut in (0..bytes.len()).step_by(7) {
             // A binary STL cut short is missing triangles its count promises.
-            assert!(matches!(
-                parse_mesh(&bytes[..cut], MeshFormat::Stl, &path),
-                Err(MeshError::Parse { .. })
-            ));
+            assert!(matches!(parse_mesh(&bytes[..cut], MeshFormat::Stl, &path), Err(MeshError::Parse { .. })));
         }
     }
     let obj = bodies_dir().join("low_res/UgliPabi.OBJ");
@@ -792,13 +636,8 @@ fn obj_line() -> impl Strategy<Value = String> {
         (-2.0f32..2.0, -2.0f32..2.0, -2.0f32..2.0).prop_map(|(x, y, z)| format!("v {x} {y} {z}")),
         Just("vt 0.5 0.5".to_string()),
         Just("vn 0 0 1".to_string()),
-        proptest::collection::vec(index.clone(), 0..6).prop_map(|ix| format!(
-            "f {}",
-            ix.iter()
-                .map(|i| i.to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
-        )),
+        proptest::collection::vec(index.clone(), 0..6)
+            .prop_map(|ix| format!("f {}", ix.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" "))),
         proptest::collection::vec((index.clone(), index), 3..5).prop_map(|ix| {
             let corners: Vec<String> = ix.iter().map(|(v, t)| format!("{v}/{t}/1")).collect();
             format!("f {}", corners.join(" "))

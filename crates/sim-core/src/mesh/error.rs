@@ -76,8 +76,7 @@ pub enum MeshError {
 }
 
 fn at(path: Option<&Path>) -> String {
-    path.map(|p| format!("{}: ", p.display()))
-        .unwrap_or_default()
+    path.map(|p| format!("{}: ", p.display())).unwrap_or_default()
 }
 
 impl MeshError {
@@ -92,17 +91,12 @@ impl MeshError {
                     *path = Some(file.to_path_buf());
                 }
             }
-            MeshError::Io { .. }
-            | MeshError::Parse { .. }
-            | MeshError::UnsupportedFormat { .. } => {}
+            MeshError::Io { .. } | MeshError::Parse { .. } | MeshError::UnsupportedFormat { .. } => {}
         }
         self
     }
 
     pub(crate) fn parse(path: &Path, message: impl Into<String>) -> Self {
-        MeshError::Parse {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
+        MeshError::Parse { path: path.to_path_buf(), message: message.into() }
     }
 }

@@ -9,13 +9,9 @@ impl TriMesh {
     /// An empty mesh gives the empty box `(+inf, -inf)`, which contains nothing and unites
     /// correctly with any other box.
     pub fn aabb(&self) -> (Vector, Vector) {
-        self.vertices.iter().fold(
-            (
-                Vector::splat(f64::INFINITY),
-                Vector::splat(f64::NEG_INFINITY),
-            ),
-            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
-        )
+        self.vertices.iter().fold((Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        })
     }
 
     /// Total surface area (sum of triangle areas; triangles with bad indices count zero).

@@ -18,18 +18,12 @@ pub enum MeshFormat {
 impl MeshFormat {
     /// The format of `path` by its extension, compared case-insensitively.
     pub fn from_path(path: &Path) -> Result<Self, MeshError> {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
         match ext.to_ascii_lowercase().as_str() {
             "stl" => Ok(MeshFormat::Stl),
             "obj" => Ok(MeshFormat::Obj),
             "3ds" => Ok(MeshFormat::ThreeDs),
-            _ => Err(MeshError::UnsupportedFormat {
-                path: path.to_path_buf(),
-                ext,
-            }),
+            _ => Err(MeshError::UnsupportedFormat { path: path.to_path_buf(), ext }),
         }
     }
 }
@@ -42,10 +36,7 @@ impl MeshFormat {
 /// [`TriMesh::validate`] where they matter.
 pub fn load_mesh(path: &Path) -> Result<TriMesh, MeshError> {
     let format = MeshFormat::from_path(path)?;
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io { path: path.to_path_buf(), source })?;
     parse_mesh(&bytes, format, path)
 }
 

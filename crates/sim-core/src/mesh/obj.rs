@@ -11,50 +11,26 @@ use crate::math::Vector;
 pub(super) fn parse(bytes: &[u8]) -> Result<TriMesh, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("OBJ: not UTF-8 text: {e}"))?;
     check_face_indices(text)?;
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, _materials) =
-        tobj::load_obj_buf(
-            &mut Cursor::new(bytes),
-            &options,
-            |_| Ok(Default::default()),
-        )
+    let options = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
+    let (models, _materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &options, |_| Ok(Default::default()))
         .map_err(|e| format!("OBJ: {e}"))?;
     let mut mesh = TriMesh::default();
     for model in &models {
         let m = &model.mesh;
-        let first = u32::try_from(mesh.vertices.len())
-            .map_err(|_| format!("OBJ: more than {} vertices", u32::MAX))?;
+        let first = u32::try_from(mesh.vertices.len()).map_err(|_| format!("OBJ: more than {} vertices", u32::MAX))?;
         if m.positions.len() % 3 != 0 || m.indices.len() % 3 != 0 {
-            return Err(format!(
-                "OBJ object {:?}: ragged position/index arrays",
-                model.name
-            ));
+            return Err(format!("OBJ object {:?}: ragged position/index arrays", model.name));
         }
         let count = (m.positions.len() / 3) as u64;
         mesh.vertices.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vector::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))),
+            m.positions.chunks_exact(3).map(|p| Vector::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))),
         );
         for (t, tri) in m.indices.chunks_exact(3).enumerate() {
             if let Some(&bad) = tri.iter().find(|&&i| u64::from(i) >= count) {
-                return Err(format!(
-                    "OBJ object {:?} triangle {t}: vertex index {bad} >= {count}",
-                    model.name
-                ));
+                return Err(format!("OBJ object {:?} triangle {t}: vertex index {bad} >= {count}", model.name));
             }
-            let shifted = |i: u32| {
-                first
-                    .checked_add(i)
-                    .ok_or_else(|| format!("OBJ: more than {} vertices", u32::MAX))
-            };
-            mesh.triangles
-                .push([shifted(tri[0])?, shifted(tri[1])?, shifted(tri[2])?]);
+            let shifted = |i: u32| first.checked_add(i).ok_or_else(|| format!("OBJ: more than {} vertices", u32::MAX));
+            mesh.triangles.push([shifted(tri[0])?, shifted(tri[1])?, shifted(tri[2])?]);
         }
     }
     Ok(mesh)
@@ -71,11 +47,7 @@ fn check_face_indices(text: &str) -> Result<(), String> {
     const KINDS: [&str; 3] = ["v", "vt", "vn"];
     let mut total = [0i64; 3];
     for line in text.lines() {
-        if let Some(k) = line
-            .split_whitespace()
-            .next()
-            .and_then(|w| KINDS.iter().position(|&k| k == w))
-        {
+        if let Some(k) = line.split_whitespace().next().and_then(|w| KINDS.iter().position(|&k| k == w)) {
             total[k] += 1;
         }
     }
@@ -99,11 +71,7 @@ fn check_face_indices(text: &str) -> Result<(), String> {
                 let Ok(i) = field.parse::<i64>() else {
                     continue; // empty (`v//vn`) or not a number: tobj handles or rejects it
                 };
-                let ok = if i > 0 {
-                    i <= total[k]
-                } else {
-                    i < 0 && -i <= so_far[k]
-                };
+                let ok = if i > 0 { i <= total[k] } else { i < 0 && -i <= so_far[k] };
                 if !ok {
                     return Err(format!(
                         "OBJ line {}: face corner {corner:?}: {} index {i} out of range \

@@ -32,11 +32,7 @@ pub(super) fn parse(bytes: &[u8]) -> Result<TriMesh, String> {
             .filter(|&n| n <= u32::MAX - 3)
             .ok_or_else(|| format!("STL: more than {} vertices", u32::MAX))?;
         for v in triangle.vertices {
-            mesh.vertices.push(Vector::new(
-                f64::from(v[0]),
-                f64::from(v[1]),
-                f64::from(v[2]),
-            ));
+            mesh.vertices.push(Vector::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])));
         }
         mesh.triangles.push([first, first + 1, first + 2]);
     }
@@ -48,8 +44,6 @@ fn is_binary_by_size(bytes: &[u8]) -> bool {
         return false;
     };
     let count = u32::from_le_bytes([count[0], count[1], count[2], count[3]]) as u64;
-    count
-        .checked_mul(BINARY_TRIANGLE as u64)
-        .and_then(|n| n.checked_add(BINARY_HEADER as u64))
+    count.checked_mul(BINARY_TRIANGLE as u64).and_then(|n| n.checked_add(BINARY_HEADER as u64))
         == Some(bytes.len() as u64)
 }

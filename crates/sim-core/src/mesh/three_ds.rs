@@ -53,10 +53,7 @@ pub fn parse(bytes: &[u8]) -> Result<Vec<Object3ds>, String> {
     let mut top = Reader::new(bytes, 0, bytes.len());
     let main = top.chunk()?.ok_or("3DS: empty file")?;
     if main.id != MAIN {
-        return Err(format!(
-            "3DS: first chunk is 0x{:04X}, not the main chunk 0x4D4D",
-            main.id
-        ));
+        return Err(format!("3DS: first chunk is 0x{:04X}, not the main chunk 0x4D4D", main.id));
     }
     let mut objects = Vec::new();
     let mut in_main = main.body(bytes);
@@ -80,27 +77,16 @@ pub fn merge(objects: &[Object3ds]) -> TriMesh {
         // At most 65535 vertices per object (u16 count), so this cannot overflow in practice;
         // saturate rather than panic on absurd object counts.
         let first = u32::try_from(mesh.vertices.len()).unwrap_or(u32::MAX);
-        mesh.vertices.extend(
-            object
-                .vertices
-                .iter()
-                .map(|v| Vector::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))),
-        );
-        mesh.triangles.extend(
-            object
-                .faces
-                .iter()
-                .map(|f| f.map(|i| first.saturating_add(u32::from(i)))),
-        );
+        mesh.vertices
+            .extend(object.vertices.iter().map(|v| Vector::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))));
+        mesh.triangles.extend(object.faces.iter().map(|f| f.map(|i| first.saturating_add(u32::from(i)))));
     }
     mesh
 }
 
 fn read_object(bytes: &[u8], chunk: &Chunk) -> Result<Option<Object3ds>, String> {
     let mut r = chunk.body(bytes);
-    let name = r
-        .c_string()
-        .map_err(|e| format!("{e} (object name at byte {})", chunk.start))?;
+    let name = r.c_string().map_err(|e| format!("{e} (object name at byte {})", chunk.start))?;
     let mut object = None;
     while let Some(sub) = r.chunk()? {
         if sub.id == TRIMESH {
@@ -111,12 +97,7 @@ fn read_object(bytes: &[u8], chunk: &Chunk) -> Result<Option<Object3ds>, String>
 }
 
 fn read_trimesh(bytes: &[u8], chunk: &Chunk, name: String) -> Result<Object3ds, String> {
-    let mut object = Object3ds {
-        name,
-        vertices: Vec::new(),
-        faces: Vec::new(),
-        local_axis: None,
-    };
+    let mut object = Object3ds { name, vertices: Vec::new(), faces: Vec::new(), local_axis: None };
     let mut r = chunk.body(bytes);
     while let Some(sub) = r.chunk()? {
         let mut body = sub.body(bytes);
@@ -125,10 +106,7 @@ fn read_trimesh(bytes: &[u8], chunk: &Chunk, name: String) -> Result<Object3ds, 
             VERTICES => {
                 let count = usize::from(body.u16().map_err(context)?);
                 body.need(count * 12).map_err(context)?;
-                object.vertices = (0..count)
-                    .map(|_| body.vec3())
-                    .collect::<Result<_, _>>()
-                    .map_err(context)?;
+                object.vertices = (0..count).map(|_| body.vec3()).collect::<Result<_, _>>().map_err(context)?;
             }
             FACES => {
                 let count = usize::from(body.u16().map_err(context)?);
@@ -186,23 +164,12 @@ struct Reader<'a> {
 impl<'a> Reader<'a> {
     fn new(bytes: &'a [u8], pos: usize, end: usize) -> Self {
         let end = end.min(bytes.len());
-        Reader {
-            bytes,
-            pos: pos.min(end),
-            end,
-        }
+        Reader { bytes, pos: pos.min(end), end }
     }
 
     fn need(&self, n: usize) -> Result<(), String> {
         let left = self.end - self.pos;
-        if n > left {
-            Err(format!(
-                "3DS: need {n} bytes at byte {}, only {left} left",
-                self.pos
-            ))
-        } else {
-            Ok(())
-        }
+        if n > left { Err(format!("3DS: need {n} bytes at byte {}, only {left} left", self.pos)) } else { Ok(()) }
     }
 
     fn take<const N: usize>(&mut self) -> Result<[u8; N], String> {
@@ -222,19 +189,13 @@ impl<'a> Reader<'a> {
     }
 
     fn vec3(&mut self) -> Result<[f32; 3], String> {
-        Ok([
-            f32::from_le_bytes(self.take()?),
-            f32::from_le_bytes(self.take()?),
-            f32::from_le_bytes(self.take()?),
-        ])
+        Ok([f32::from_le_bytes(self.take()?), f32::from_le_bytes(self.take()?), f32::from_le_bytes(self.take()?)])
     }
 
     fn c_string(&mut self) -> Result<String, String> {
         let rest = &self.bytes[self.pos..self.end];
-        let len = rest
-            .iter()
-            .position(|&b| b == 0)
-            .ok_or_else(|| format!("3DS: unterminated name at byte {}", self.pos))?;
+        let len =
+            rest.iter().position(|&b| b == 0).ok_or_else(|| format!("3DS: unterminated name at byte {}", self.pos))?;
         let name = String::from_utf8_lossy(&rest[..len]).into_owned();
         self.pos += len + 1;
         Ok(name)
@@ -258,11 +219,6 @@ impl<'a> Reader<'a> {
             ));
         }
         self.pos = start + len;
-        Ok(Some(Chunk {
-            id,
-            start,
-            body_start: start + HEADER,
-            end: start + len,
-        }))
+        Ok(Some(Chunk { id, start, body_start: start + HEADER, end: start + len }))
     }
 }

@@ -44,12 +44,7 @@ impl TriMesh {
     /// builds an n x n distance matrix; this walks neighbours of neighbours, O(sum of degree^2).
     pub fn bending_pairs(&self) -> Vec<[u32; 2]> {
         let edges = self.unique_edges();
-        let n = edges
-            .iter()
-            .map(|&[_, b]| b as usize + 1)
-            .max()
-            .unwrap_or(0)
-            .max(self.vertices.len());
+        let n = edges.iter().map(|&[_, b]| b as usize + 1).max().unwrap_or(0).max(self.vertices.len());
         let adjacency = Adjacency::new(n, &edges);
         let mut pairs = Vec::new();
         let mut found = Vec::new();
@@ -71,9 +66,7 @@ impl TriMesh {
     }
 
     fn edge_iter(&self) -> impl Iterator<Item = [u32; 2]> + '_ {
-        self.triangles
-            .iter()
-            .flat_map(|&[a, b, c]| [[a, b], [b, c], [c, a]].map(|[p, q]| [p.min(q), p.max(q)]))
+        self.triangles.iter().flat_map(|&[a, b, c]| [[a, b], [b, c], [c, a]].map(|[p, q]| [p.min(q), p.max(q)]))
     }
 }
 

@@ -17,10 +17,7 @@ pub struct TriMesh {
 impl TriMesh {
     /// A mesh from vertices and triangles (not checked: see [`validate`](TriMesh::validate)).
     pub fn new(vertices: Vec<Vector>, triangles: Vec<[u32; 3]>) -> Self {
-        TriMesh {
-            vertices,
-            triangles,
-        }
+        TriMesh { vertices, triangles }
     }
 
     /// The mesh with every vertex multiplied component-wise by `s` (AMBF's `scale`).
@@ -43,11 +40,7 @@ impl TriMesh {
     /// The mesh with every vertex mapped by `pose` (rotation then translation).
     pub fn transformed(&self, pose: &Pose) -> TriMesh {
         TriMesh {
-            vertices: self
-                .vertices
-                .iter()
-                .map(|v| pose.transform_point(*v))
-                .collect(),
+            vertices: self.vertices.iter().map(|v| pose.transform_point(*v)).collect(),
             triangles: self.triangles.clone(),
         }
     }
@@ -55,10 +48,6 @@ impl TriMesh {
     /// The three corner positions of triangle `t`, or `None` where an index is out of range.
     pub fn corners(&self, t: usize) -> Option<[Vector; 3]> {
         let [a, b, c] = *self.triangles.get(t)?;
-        Some([
-            *self.vertices.get(a as usize)?,
-            *self.vertices.get(b as usize)?,
-            *self.vertices.get(c as usize)?,
-        ])
+        Some([*self.vertices.get(a as usize)?, *self.vertices.get(b as usize)?, *self.vertices.get(c as usize)?])
     }
 }

@@ -21,11 +21,7 @@ impl TriMesh {
     /// [`MeshError::in_file`]).
     pub fn validate(&self) -> Result<(), MeshError> {
         self.validate_structure()?;
-        let scale = self
-            .vertices
-            .iter()
-            .map(|v| v.abs().max_element())
-            .fold(0.0, f64::max);
+        let scale = self.vertices.iter().map(|v| v.abs().max_element()).fold(0.0, f64::max);
         let height_tol = DEGENERATE_HEIGHT_ULPS * f64::from(f32::EPSILON) * scale;
         for t in 0..self.triangles.len() {
             let Some([a, b, c]) = self.corners(t) else {
@@ -35,12 +31,7 @@ impl TriMesh {
             let longest = (b - a).length().max((c - b).length()).max((a - c).length());
             let min_area = 0.5 * longest * height_tol;
             if area <= min_area {
-                return Err(MeshError::Degenerate {
-                    path: None,
-                    triangle: t,
-                    area,
-                    min_area,
-                });
+                return Err(MeshError::Degenerate { path: None, triangle: t, area, min_area });
             }
         }
         Ok(())
@@ -54,22 +45,13 @@ impl TriMesh {
         }
         for (vertex, v) in self.vertices.iter().enumerate() {
             if let Some(&value) = v.to_array().iter().find(|c| !c.is_finite()) {
-                return Err(MeshError::NonFinite {
-                    path: None,
-                    vertex,
-                    value,
-                });
+                return Err(MeshError::NonFinite { path: None, vertex, value });
             }
         }
         let vertex_count = self.vertices.len();
         for (triangle, tri) in self.triangles.iter().enumerate() {
             if let Some(&index) = tri.iter().find(|&&i| i as usize >= vertex_count) {
-                return Err(MeshError::IndexOutOfRange {
-                    path: None,
-                    triangle,
-                    index,
-                    vertex_count,
-                });
+                return Err(MeshError::IndexOutOfRange { path: None, triangle, index, vertex_count });
             }
         }
         Ok(())

@@ -57,32 +57,20 @@ impl TriMesh {
                 })
             })
             .collect();
-        WeldedMesh {
-            mesh: TriMesh {
-                vertices,
-                triangles,
-            },
-            original_to_welded,
-        }
+        WeldedMesh { mesh: TriMesh { vertices, triangles }, original_to_welded }
     }
 }
 
 /// Finds an earlier welded vertex near a position, either by exact bits or by a hash grid.
 enum PositionIndex {
     Exact(HashMap<[u64; 3], u32>),
-    Grid {
-        cell: f64,
-        cells: HashMap<[i64; 3], Vec<u32>>,
-    },
+    Grid { cell: f64, cells: HashMap<[i64; 3], Vec<u32>> },
 }
 
 impl PositionIndex {
     fn new(tolerance: f64) -> Self {
         if tolerance > 0.0 && tolerance.is_finite() {
-            PositionIndex::Grid {
-                cell: tolerance,
-                cells: HashMap::new(),
-            }
+            PositionIndex::Grid { cell: tolerance, cells: HashMap::new() }
         } else {
             PositionIndex::Exact(HashMap::new())
         }
@@ -108,11 +96,7 @@ impl PositionIndex {
                 for dx in -1..=1i64 {
                     for dy in -1..=1i64 {
                         for dz in -1..=1i64 {
-                            let k = [
-                                key[0].saturating_add(dx),
-                                key[1].saturating_add(dy),
-                                key[2].saturating_add(dz),
-                            ];
+                            let k = [key[0].saturating_add(dx), key[1].saturating_add(dy), key[2].saturating_add(dz)];
                             for &id in cells.get(&k).into_iter().flatten() {
                                 let near = vertices[id as usize].distance(p) <= tolerance;
                                 if near && best.is_none_or(|b| id < b) {

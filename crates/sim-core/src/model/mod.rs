@@ -1,0 +1,287 @@
+//! The immutable, validated description of a world: what it is, not where it is now.
+//!
+//! Build one with [`ModelBuilder`], then create as many [`State`](crate::state::State)s from it
+//! as you like (batched environments, sweeps).
+
+pub mod joint;
+pub mod rigid;
+pub mod soft;
+
+use crate::error::ModelError;
+use crate::math::Vector;
+pub use joint::{JointDesc, JointKind, PdMotor};
+pub use rigid::{Axis, BodyKind, ColliderDesc, MeshShape, RigidBodyDesc, Shape};
+pub use soft::{LatticeSpec, LinkDesc, LinkKind, LinkStiffness, SoftBodyDesc, SoftMaterial};
+
+/// Index of a rigid body in its [`Model`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BodyId(pub usize);
+
+/// Index of a joint in its [`Model`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub usize);
+
+/// Index of a soft body in its [`Model`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SoftBodyId(pub usize);
+
+/// Solver settings shared by the whole world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverParams {
+    /// Fixed timestep (s). Default 1 ms, AMBF's physics rate.
+    pub dt: f64,
+    /// Gravity (m/s², world frame). Default (0, 0, −9.81): Z is up.
+    pub gravity: Vector,
+    /// Rapier substeps (its `num_solver_iterations`). Default 8.
+    pub rigid_substeps: usize,
+    /// Natural frequency of rapier's contact softness (Hz). Default 1000 Hz (rapier's is 30 Hz):
+    /// the contact then behaves as a spring m·ω², so a 1 g body pushed at 5 N sinks
+    /// 5 / (0.001·(2π·1000)²) ≈ 0.13 mm instead of centimetres. ω·h = 0.79 at 8 substeps of
+    /// 1 ms, inside rapier's stable range.
+    pub contact_frequency: f64,
+    /// Any soft node or rigid body faster than this (m/s) means the simulation exploded.
+    pub max_speed: f64,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            gravity: Vector::new(0.0, 0.0, -9.81),
+            rigid_substeps: 8,
+            contact_frequency: 1000.0,
+            max_speed: 100.0,
+        }
+    }
+}
+
+impl SolverParams {
+    fn validate(&self) -> Result<(), ModelError> {
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
+            return Err(ModelError::new("world", "dt", format!("must be in (0, 0.1] s, got {}", self.dt)));
+        }
+        if !self.gravity.is_finite() {
+            return Err(ModelError::new("world", "gravity", "is not finite"));
+        }
+        if !(1..=64).contains(&self.rigid_substeps) {
+            return Err(ModelError::new(
+                "world",
+                "rigid_substeps",
+                format!("must be in 1..=64, got {}", self.rigid_substeps),
+            ));
+        }
+        // Contact springs above the substep Nyquist rate are unstable.
+        let nyquist = self.rigid_substeps as f64 / (2.0 * self.dt);
+        if !(self.contact_frequency.is_finite() && self.contact_frequency > 0.0 && self.contact_frequency < nyquist) {
+            return Err(ModelError::new(
+                "world",
+                "contact_frequency",
+                format!(
+                    "must be in (0, {nyquist:.0}) Hz for dt = {} s and {} substeps, got {}",
+                    self.dt, self.rigid_substeps, self.contact_frequency
+                ),
+            ));
+        }
+        if !(self.max_speed.is_finite() && self.max_speed > 0.0) {
+            return Err(ModelError::new("world", "max_speed", "must be positive and finite"));
+        }
+        Ok(())
+    }
+}
+
+/// A link compiled for the solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Link {
+    pub a: u32,
+    pub b: u32,
+    pub rest: f64,
+    /// Bullet mode: kLST (or kAST) / (w_a + w_b). Physical mode: unused.
+    pub bullet_gain: f64,
+    /// Physical mode: compliance 1/k (m/N). Bullet mode: unused.
+    pub compliance: f64,
+}
+
+/// A soft body compiled for the solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoftBodyModel {
+    /// The description it was compiled from.
+    pub desc: SoftBodyDesc,
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) links: Vec<Link>,
+    /// Rest positions relative to the rest centre of mass (pose matching).
+    pub(crate) rest_relative: Vec<Vector>,
+    pub(crate) total_mass: f64,
+}
+
+impl SoftBodyModel {
+    fn compile(desc: SoftBodyDesc) -> Self {
+        let inv_mass: Vec<f64> = desc.masses.iter().map(|&m| if m > 0.0 { 1.0 / m } else { 0.0 }).collect();
+        let links = desc
+            .links
+            .iter()
+            .filter_map(|l| {
+                let w = inv_mass[l.a as usize] + inv_mass[l.b as usize];
+                if w == 0.0 {
+                    return None; // both ends pinned: nothing to solve
+                }
+                let k_coef = match l.kind {
+                    LinkKind::Structural => desc.material.k_lst,
+                    LinkKind::Bending => desc.material.k_ast,
+                };
+                Some(Link {
+                    a: l.a,
+                    b: l.b,
+                    rest: (desc.nodes[l.a as usize] - desc.nodes[l.b as usize]).length(),
+                    bullet_gain: k_coef / w,
+                    compliance: if l.stiffness > 0.0 { 1.0 / l.stiffness } else { 0.0 },
+                })
+            })
+            .collect();
+        let total_mass: f64 = desc.masses.iter().sum();
+        let com = desc.nodes.iter().zip(&desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / total_mass;
+        let rest_relative = desc.nodes.iter().map(|p| *p - com).collect();
+        Self { desc, inv_mass, links, rest_relative, total_mass }
+    }
+
+    /// Number of nodes.
+    pub fn num_nodes(&self) -> usize {
+        self.desc.nodes.len()
+    }
+
+    /// Number of links the solver runs (links between two pinned nodes are dropped).
+    pub fn num_links(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Total mass of the free nodes (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+}
+
+/// What the world is: bodies, joints, soft bodies, parameters. Immutable once built.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Solver settings.
+    pub solver: SolverParams,
+    /// Rigid bodies, indexed by [`BodyId`].
+    pub bodies: Vec<RigidBodyDesc>,
+    /// Joints, indexed by [`JointId`].
+    pub joints: Vec<JointDesc>,
+    /// Soft bodies, indexed by [`SoftBodyId`].
+    pub soft_bodies: Vec<SoftBodyModel>,
+}
+
+impl Model {
+    /// The timestep (s).
+    pub fn dt(&self) -> f64 {
+        self.solver.dt
+    }
+    /// Looks a rigid body up by name.
+    pub fn body(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name).map(BodyId)
+    }
+    /// Looks a joint up by name.
+    pub fn joint(&self, name: &str) -> Option<JointId> {
+        self.joints.iter().position(|j| j.name == name).map(JointId)
+    }
+    /// Looks a soft body up by name.
+    pub fn soft_body(&self, name: &str) -> Option<SoftBodyId> {
+        self.soft_bodies.iter().position(|s| s.desc.name == name).map(SoftBodyId)
+    }
+    /// Total number of soft-body nodes.
+    pub fn num_nodes(&self) -> usize {
+        self.soft_bodies.iter().map(|s| s.num_nodes()).sum()
+    }
+    /// Total number of soft-body links.
+    pub fn num_links(&self) -> usize {
+        self.soft_bodies.iter().map(|s| s.num_links()).sum()
+    }
+}
+
+/// Collects bodies, joints and soft bodies, then validates them into a [`Model`].
+///
+/// ```
+/// use sim_core::model::{ModelBuilder, RigidBodyDesc, ColliderDesc};
+/// use sim_core::math::Vector;
+/// let mut b = ModelBuilder::new();
+/// b.add_body(RigidBodyDesc::fixed("table").collider(ColliderDesc::cuboid(0.5, 0.5, 0.05)));
+/// let ball = b.add_body(
+///     RigidBodyDesc::dynamic("ball").translation(Vector::new(0.0, 0.0, 0.2)).collider(ColliderDesc::ball(0.01)).mass(0.01),
+/// );
+/// let model = b.build().unwrap();
+/// assert_eq!(model.body("ball"), Some(ball));
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct ModelBuilder {
+    solver: SolverParams,
+    bodies: Vec<RigidBodyDesc>,
+    joints: Vec<JointDesc>,
+    soft_bodies: Vec<SoftBodyDesc>,
+}
+
+impl ModelBuilder {
+    /// An empty world with default solver settings.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Replaces the solver settings.
+    pub fn solver(&mut self, solver: SolverParams) -> &mut Self {
+        self.solver = solver;
+        self
+    }
+    /// Mutable access to the solver settings.
+    pub fn solver_mut(&mut self) -> &mut SolverParams {
+        &mut self.solver
+    }
+    /// Adds a rigid body and returns its id.
+    pub fn add_body(&mut self, body: RigidBodyDesc) -> BodyId {
+        self.bodies.push(body);
+        BodyId(self.bodies.len() - 1)
+    }
+    /// Adds a joint and returns its id.
+    pub fn add_joint(&mut self, joint: JointDesc) -> JointId {
+        self.joints.push(joint);
+        JointId(self.joints.len() - 1)
+    }
+    /// Adds a soft body and returns its id.
+    pub fn add_soft_body(&mut self, soft: SoftBodyDesc) -> SoftBodyId {
+        self.soft_bodies.push(soft);
+        SoftBodyId(self.soft_bodies.len() - 1)
+    }
+    /// Looks a body up by name among those added so far.
+    pub fn body(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name).map(BodyId)
+    }
+
+    /// Validates everything and compiles the soft bodies.
+    pub fn build(&self) -> Result<Model, ModelError> {
+        self.solver.validate()?;
+        let mut names = std::collections::HashSet::new();
+        for b in &self.bodies {
+            b.validate()?;
+            if !names.insert(b.name.as_str()) {
+                return Err(ModelError::new(format!("body \"{}\"", b.name), "name", "is used by another body"));
+            }
+        }
+        for s in &self.soft_bodies {
+            s.validate()?;
+            if !names.insert(s.name.as_str()) {
+                return Err(ModelError::new(format!("soft body \"{}\"", s.name), "name", "is used by another body"));
+            }
+        }
+        let mut joint_names = std::collections::HashSet::new();
+        for j in &self.joints {
+            j.validate(self.bodies.len())?;
+            if !joint_names.insert(j.name.as_str()) {
+                return Err(ModelError::new(format!("joint \"{}\"", j.name), "name", "is used by another joint"));
+            }
+        }
+        Ok(Model {
+            solver: self.solver.clone(),
+            bodies: self.bodies.clone(),
+            joints: self.joints.clone(),
+            soft_bodies: self.soft_bodies.iter().cloned().map(SoftBodyModel::compile).collect(),
+        })
+    }
+}

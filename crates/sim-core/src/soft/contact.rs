@@ -1,0 +1,382 @@
+//! Soft-node (and sphere-vs-face) contact against rigid colliders, solved by projected
+//! Gauss-Seidel inside the position iterations, with Coulomb friction.
+//!
+//! Rigid bodies are held at their start-of-step pose moving with their start-of-step velocity
+//! during the soft solve; the accumulated reaction is handed to rapier as a force in the same
+//! step (two-way coupling) and recorded as the ground-truth contact force.
+
+use super::SoftState;
+use crate::math::{Pose, Vector};
+use crate::model::SoftBodyModel;
+use crate::rigid::{ColliderRef, RigidWorld};
+
+/// What the contact stage needs of a collider this step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ColliderSnapshot {
+    pub mins: Vector,
+    pub maxs: Vector,
+    pub pose: Pose,
+    pub linvel: Vector,
+    pub angvel: Vector,
+    pub com: Vector,
+    pub friction: f64,
+    pub dynamic: bool,
+    /// Inverse mass of the collider's body in the soft solve (0 for static and kinematic).
+    pub inv_mass: f64,
+    /// Translation the body makes in reaction to soft contacts during this soft solve (m).
+    pub reaction_disp: Vector,
+    /// Sphere colliders get an exact (non-linearised) constraint and face contacts.
+    pub sphere_radius: Option<f64>,
+}
+
+impl ColliderSnapshot {
+    fn displacement_at(&self, p: Vector, dt: f64) -> Vector {
+        (self.linvel + self.angvel.cross(p - self.com)) * dt
+    }
+}
+
+/// A node touching a collider.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NodeContact {
+    pub node: u32,
+    pub collider: u32,
+    /// Outward surface normal at the start of the step (plane constraint).
+    pub normal: Vector,
+    /// Surface point at the end of the step (start point + rigid displacement); for sphere
+    /// colliders, the sphere's centre at the end of the step.
+    pub point: Vector,
+    /// Rigid surface displacement over the step at the contact.
+    pub disp: Vector,
+    pub mu: f64,
+    pub hardness: f64,
+    pub acc_n: f64,
+    pub acc_t: Vector,
+    /// Sum of all corrections this contact applied to the node (m).
+    pub applied: Vector,
+}
+
+/// A soft surface triangle touching a sphere collider.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FaceContact {
+    pub tri: [u32; 3],
+    pub collider: u32,
+    pub center: Vector,
+    pub radius: f64,
+    pub hardness: f64,
+    /// +1 or −1: which side of the triangle (by its winding normal) the sphere started on.
+    pub side: f64,
+    pub applied: [Vector; 3],
+}
+
+/// Preallocated per-step contact buffers (cleared, never shrunk).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ContactBuffers {
+    pub colliders: Vec<ColliderSnapshot>,
+    pub nodes: Vec<NodeContact>,
+    pub faces: Vec<FaceContact>,
+}
+
+/// Captures collider poses, bounds and velocities at the start of the step.
+pub(crate) fn snapshot_colliders(rigid: &RigidWorld, out: &mut Vec<ColliderSnapshot>) {
+    out.clear();
+    for ColliderRef { body, handle, friction, dynamic } in &rigid.colliders {
+        let c = &rigid.world.colliders[*handle];
+        let rb = &rigid.world.bodies[rigid.bodies[body.0]];
+        let aabb = c.compute_aabb();
+        out.push(ColliderSnapshot {
+            mins: aabb.mins,
+            maxs: aabb.maxs,
+            pose: *c.position(),
+            linvel: rb.linvel(),
+            angvel: rb.angvel(),
+            com: rb.center_of_mass(),
+            friction: *friction,
+            dynamic: *dynamic,
+            inv_mass: if *dynamic && rb.mass() > 0.0 { 1.0 / rb.mass() } else { 0.0 },
+            reaction_disp: Vector::ZERO,
+            sphere_radius: c.shape().as_ball().map(|b| b.radius),
+        });
+    }
+}
+
+/// Finds node and face contacts of one soft body against every collider.
+pub(crate) fn detect(
+    model: &SoftBodyModel,
+    state: &SoftState,
+    rigid: &RigidWorld,
+    buffers: &mut ContactBuffers,
+    dt: f64,
+) {
+    let ContactBuffers { colliders, nodes, faces } = buffers;
+    nodes.clear();
+    faces.clear();
+    let margin = model.desc.margin;
+    let mat = &model.desc.material;
+    // Soft body bounds (predicted positions), grown by the margin and by how far nodes moved.
+    let mut lo = Vector::splat(f64::INFINITY);
+    let mut hi = Vector::splat(f64::NEG_INFINITY);
+    let mut max_motion: f64 = 0.0;
+    for (x, q) in state.positions.iter().zip(&state.previous) {
+        lo = lo.min(*x);
+        hi = hi.max(*x);
+        max_motion = max_motion.max((*x - *q).length_squared());
+    }
+    let max_motion = max_motion.sqrt();
+    for (ci, snap) in colliders.iter().enumerate() {
+        let reach = margin + max_motion + (snap.linvel.length() + snap.angvel.length() * 0.1) * dt + 1e-4;
+        let overlap = (lo - reach).cmple(snap.maxs).all() && (hi + reach).cmpge(snap.mins).all();
+        if !overlap {
+            continue;
+        }
+        let shape = rigid.world.colliders[rigid.colliders[ci].handle].shape();
+        let hardness = if snap.dynamic { mat.k_chr } else { mat.k_khr };
+        let mu = mat.k_df * snap.friction;
+        let box_lo = snap.mins - reach;
+        let box_hi = snap.maxs + reach;
+        for (i, x) in state.positions.iter().enumerate() {
+            if model.inv_mass[i] == 0.0 || !(x.cmpge(box_lo).all() && x.cmple(box_hi).all()) {
+                continue;
+            }
+            // Closest surface point and outward normal at the start-of-step collider pose.
+            let (point, normal, distance) = if let Some(r) = snap.sphere_radius {
+                let d = *x - snap.pose.translation;
+                let len = d.length();
+                let n = if len > 1e-12 { d / len } else { Vector::Z };
+                (snap.pose.translation + n * r, n, len - r)
+            } else if let Some(hs) = shape.as_halfspace() {
+                let n = snap.pose.rotation * hs.normal;
+                let dist = (*x - snap.pose.translation).dot(n);
+                (*x - n * dist, n, dist)
+            } else {
+                let proj = shape.project_point(&snap.pose, *x, false);
+                let d = *x - proj.point;
+                let len = d.length();
+                if len < 1e-12 {
+                    continue; // exactly on the surface: no usable normal this step
+                }
+                let n = if proj.is_inside { -d / len } else { d / len };
+                (proj.point, n, if proj.is_inside { -len } else { len })
+            };
+            if distance > reach {
+                continue;
+            }
+            let disp = snap.displacement_at(point, dt);
+            // Spheres keep their exact constraint: `point` is then the centre at the end of the step.
+            let end_point = match snap.sphere_radius {
+                Some(_) => snap.pose.translation + snap.linvel * dt,
+                None => point + disp,
+            };
+            nodes.push(NodeContact {
+                node: i as u32,
+                collider: ci as u32,
+                normal,
+                point: end_point,
+                disp,
+                mu,
+                hardness,
+                acc_n: 0.0,
+                acc_t: Vector::ZERO,
+                applied: Vector::ZERO,
+            });
+        }
+        if let Some(radius) = snap.sphere_radius
+            && model.desc.face_contacts
+        {
+            let start = snap.pose.translation;
+            let center = start + snap.linvel * dt;
+            let r = radius + margin + max_motion + snap.linvel.length() * dt;
+            for tri in &model.desc.triangles {
+                let [a, b, c] = tri.map(|i| state.positions[i as usize]);
+                let tmin = a.min(b).min(c);
+                let tmax = a.max(b).max(c);
+                if (tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any() {
+                    continue;
+                }
+                let (q, _) = closest_on_triangle(center, a, b, c);
+                if (q - center).length() < r {
+                    // The side is decided at the start of the step, so a sphere that crossed the
+                    // plane during prediction is still pushed back to where it came from.
+                    let [pa, pb, pc] = tri.map(|i| state.previous[i as usize]);
+                    let normal = (pb - pa).cross(pc - pa);
+                    let side = if normal.dot(start - pa) >= 0.0 { 1.0 } else { -1.0 };
+                    faces.push(FaceContact {
+                        tri: *tri,
+                        collider: ci as u32,
+                        center,
+                        radius,
+                        hardness,
+                        side,
+                        applied: [Vector::ZERO; 3],
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// One PGS pass over the contacts of one soft body.
+///
+/// Contacts with dynamic bodies are two-way: a correction is shared between the node and the
+/// body in proportion to their inverse masses (translation only), the body's share being kept
+/// as `reaction_disp` so later contacts see it; the same impulse is then given to rapier.
+pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers) {
+    let margin = model.desc.margin;
+    let x = &mut state.positions;
+    let q = &state.previous;
+    let ContactBuffers { colliders, nodes, faces } = buffers;
+    for c in nodes.iter_mut() {
+        let i = c.node as usize;
+        let snap = &mut colliders[c.collider as usize];
+        let w_node = model.inv_mass[i];
+        let share = w_node / (w_node + snap.inv_mass);
+        let moved = snap.reaction_disp;
+        let (n, violation) = match snap.sphere_radius {
+            Some(r) => {
+                let d = x[i] - (c.point + moved);
+                let len = d.length();
+                let n = if len > 1e-12 { d / len } else { c.normal };
+                (n, len - r - margin)
+            }
+            None => (c.normal, (x[i] - (c.point + moved)).dot(c.normal) - margin),
+        };
+        // Normal: push out a fraction `hardness` of the penetration; the accumulated push stays >= 0.
+        let dn = (-violation * c.hardness * share).max(-c.acc_n);
+        c.acc_n += dn;
+        let corr_n = n * dn;
+        x[i] += corr_n;
+        // Friction: cancel the tangential motion relative to the surface, within the Coulomb cone.
+        let rel = (x[i] - q[i]) - (c.disp + moved);
+        let tangential = rel - n * rel.dot(n);
+        let mut acc_t = c.acc_t - tangential * share;
+        let limit = c.mu * c.acc_n;
+        let len_t = acc_t.length();
+        if len_t > limit {
+            acc_t *= if len_t > 0.0 { limit / len_t } else { 0.0 };
+        }
+        let corr_t = acc_t - c.acc_t;
+        c.acc_t = acc_t;
+        x[i] += corr_t;
+        let corr = corr_n + corr_t;
+        c.applied += corr;
+        if snap.inv_mass > 0.0 {
+            // Momentum balance: m_node·Δx_node = −m_body·Δx_body.
+            snap.reaction_disp -= corr * (snap.inv_mass / w_node);
+        }
+    }
+    let w = &model.inv_mass;
+    for f in faces.iter_mut() {
+        let [ia, ib, ic] = f.tri.map(|i| i as usize);
+        let snap = &mut colliders[f.collider as usize];
+        let center = f.center + snap.reaction_disp;
+        let (p, bary) = closest_on_triangle(center, x[ia], x[ib], x[ic]);
+        let inside = bary.iter().all(|&b| b > 1e-9);
+        // Inside the triangle the face normal (towards the sphere's side) decides; at its edges
+        // and corners, the direction from the sphere to the closest point does.
+        let (n, violation) = if inside {
+            let raw = (x[ib] - x[ia]).cross(x[ic] - x[ia]);
+            let len = raw.length();
+            if len < 1e-18 {
+                continue;
+            }
+            let towards_sphere = raw * (f.side / len);
+            (-towards_sphere, (center - p).dot(towards_sphere) - f.radius - margin)
+        } else {
+            let d = p - center;
+            let len = d.length();
+            if len < 1e-12 {
+                continue;
+            }
+            (d / len, len - f.radius - margin)
+        };
+        if violation >= 0.0 {
+            continue;
+        }
+        let denom = w[ia] * bary[0] * bary[0] + w[ib] * bary[1] * bary[1] + w[ic] * bary[2] * bary[2];
+        if denom <= 0.0 {
+            continue;
+        }
+        // Generalised inverse mass of the face point plus the body's.
+        let s = -violation * f.hardness / (denom + snap.inv_mass);
+        for (k, idx) in [ia, ib, ic].into_iter().enumerate() {
+            let corr = n * (s * w[idx] * bary[k]);
+            x[idx] += corr;
+            f.applied[k] += corr;
+        }
+        snap.reaction_disp -= n * (s * snap.inv_mass);
+    }
+}
+
+/// Reaction of one soft body's contacts on the rigid colliders, as (collider index, force N,
+/// application point) handed to `sink`.
+///
+/// `weight` scales the forces (1/substeps when a step is split into substeps of `dt`).
+pub(crate) fn reactions(
+    model: &SoftBodyModel,
+    state: &SoftState,
+    buffers: &ContactBuffers,
+    dt: f64,
+    weight: f64,
+    mut sink: impl FnMut(u32, Vector, Vector),
+) {
+    let inv_dt2 = weight / (dt * dt);
+    for c in &buffers.nodes {
+        if c.applied != Vector::ZERO {
+            let m = model.desc.masses[c.node as usize];
+            sink(c.collider, -c.applied * (m * inv_dt2), state.positions[c.node as usize]);
+        }
+    }
+    for f in &buffers.faces {
+        let mut total = Vector::ZERO;
+        let mut point = Vector::ZERO;
+        for (k, idx) in f.tri.iter().enumerate() {
+            total += f.applied[k] * model.desc.masses[*idx as usize];
+            point += state.positions[*idx as usize];
+        }
+        if total != Vector::ZERO {
+            sink(f.collider, -total * inv_dt2, point / 3.0);
+        }
+    }
+}
+
+/// Closest point on triangle abc to p, with its barycentric coordinates (Ericson, RTCD §5.1.5).
+pub(crate) fn closest_on_triangle(p: Vector, a: Vector, b: Vector, c: Vector) -> (Vector, [f64; 3]) {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, [1.0, 0.0, 0.0]);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, [0.0, 1.0, 0.0]);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v, [1.0 - v, v, 0.0]);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, [0.0, 0.0, 1.0]);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w, [1.0 - w, 0.0, w]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (a + ab * v + ac * w, [1.0 - v - w, v, w])
+}

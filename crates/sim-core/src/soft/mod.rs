@@ -1,0 +1,52 @@
+//! Our soft-body solver: Bullet-style position-based mass-spring bodies (and XPBD lattices with
+//! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
+
+pub(crate) mod contact;
+pub(crate) mod pose_matching;
+pub(crate) mod solver;
+
+use crate::math::{Rotation, Vector};
+use crate::model::SoftBodyModel;
+
+/// Where one soft body is now (structure of arrays, allocated once).
+#[derive(Debug, Clone)]
+pub struct SoftState {
+    /// Node positions (m, world).
+    pub positions: Vec<Vector>,
+    /// Node velocities (m/s, world).
+    pub velocities: Vec<Vector>,
+    /// Positions at the start of the current step.
+    pub(crate) previous: Vec<Vector>,
+    /// XPBD Lagrange multipliers per link (physical mode), reset every step.
+    pub(crate) lambdas: Vec<f64>,
+    /// Pose-matching frame: rotation of the best rigid fit of the rest shape.
+    pub(crate) frame_rotation: Rotation,
+    /// Pose-matching frame: centre of mass.
+    pub(crate) frame_com: Vector,
+}
+
+impl SoftState {
+    pub(crate) fn new(model: &SoftBodyModel) -> Self {
+        let n = model.num_nodes();
+        let com =
+            model.desc.nodes.iter().zip(&model.desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / model.total_mass;
+        Self {
+            positions: model.desc.nodes.clone(),
+            velocities: vec![Vector::ZERO; n],
+            previous: model.desc.nodes.clone(),
+            lambdas: vec![0.0; model.links.len()],
+            frame_rotation: Rotation::IDENTITY,
+            frame_com: com,
+        }
+    }
+
+    /// Kinetic energy (J).
+    pub fn kinetic_energy(&self, model: &SoftBodyModel) -> f64 {
+        self.velocities.iter().zip(&model.desc.masses).map(|(v, m)| 0.5 * m * v.length_squared()).sum()
+    }
+
+    /// Centre of mass of the nodes (m).
+    pub fn center_of_mass(&self, model: &SoftBodyModel) -> Vector {
+        self.positions.iter().zip(&model.desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / model.total_mass
+    }
+}

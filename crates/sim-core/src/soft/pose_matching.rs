@@ -1,0 +1,49 @@
+//! Bullet's pose matching (kMT): nodes are pulled towards the rest shape rigidly moved to the
+//! body's current best-fit frame (centre of mass + rotation).
+
+use super::SoftState;
+use crate::math::{Matrix, Rotation, Vector};
+use crate::model::SoftBodyModel;
+
+/// Updates the best-fit frame from the current positions (Bullet's `updatePose`).
+///
+/// The rotation is the rotational part of A = Σ mᵢ (xᵢ − c)(rᵢ)ᵀ, found by Müller et al.'s
+/// iterative extraction ("A robust method to extract the rotational part of deformations",
+/// 2016), warm-started from the previous frame so a few iterations suffice.
+pub(crate) fn update_frame(model: &SoftBodyModel, state: &mut SoftState) {
+    let com = state.center_of_mass(model);
+    let mut a = Matrix::ZERO;
+    for ((x, r), m) in state.positions.iter().zip(&model.rest_relative).zip(&model.desc.masses) {
+        let d = (*x - com) * *m;
+        a += Matrix::from_cols(d * r.x, d * r.y, d * r.z);
+    }
+    let mut q = state.frame_rotation;
+    for _ in 0..8 {
+        let r = Matrix::from_quat(q);
+        let num = r.x_axis.cross(a.x_axis) + r.y_axis.cross(a.y_axis) + r.z_axis.cross(a.z_axis);
+        let den = (r.x_axis.dot(a.x_axis) + r.y_axis.dot(a.y_axis) + r.z_axis.dot(a.z_axis)).abs() + 1e-12;
+        let omega = num / den;
+        let angle = omega.length();
+        if angle < 1e-12 {
+            break;
+        }
+        q = (Rotation::from_axis_angle(omega / angle, angle) * q).normalize();
+    }
+    state.frame_rotation = q;
+    state.frame_com = com;
+}
+
+/// Moves each free node a fraction kMT towards its goal position (Bullet's predictMotion).
+pub(crate) fn apply(model: &SoftBodyModel, state: &mut SoftState) {
+    let k = model.desc.material.k_mt;
+    if k <= 0.0 {
+        return;
+    }
+    let (rot, com) = (state.frame_rotation, state.frame_com);
+    for ((x, r), w) in state.positions.iter_mut().zip(&model.rest_relative).zip(&model.inv_mass) {
+        if *w > 0.0 {
+            let goal: Vector = rot * *r + com;
+            *x += (goal - *x) * k;
+        }
+    }
+}

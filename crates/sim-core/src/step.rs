@@ -1,0 +1,213 @@
+//! One fixed timestep, as named stages (see `ARCHITECTURE.md`):
+//! inputs → soft predict → soft–rigid contact → rigid → sensors → guard.
+
+use crate::error::SimError;
+use crate::math::Vector;
+use crate::model::{BodyKind, Model};
+use crate::soft::{contact, pose_matching, solver};
+use crate::state::{State, Wrench};
+
+/// What a step reports besides the new state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Soft-node contacts solved this step.
+    pub node_contacts: usize,
+    /// Sphere-vs-face contacts solved this step.
+    pub face_contacts: usize,
+}
+
+/// Advances `state` by one timestep of `model`.
+///
+/// On error the state is left as the failed step made it and should be discarded (recreate it
+/// with [`State::new`]): probesim never hands non-finite numbers on as if they were a result.
+pub fn step(model: &Model, state: &mut State) -> Result<StepReport, SimError> {
+    stage_inputs(model, state)?;
+    let report = stage_soft(model, state);
+    stage_rigid(model, state);
+    stage_sensors(model, state);
+    stage_guard(model, state)?;
+    state.time = (state.steps + 1) as f64 * model.solver.dt;
+    state.steps += 1;
+    Ok(report)
+}
+
+/// Advances `state` by `n` steps, stopping at the first error.
+pub fn step_n(model: &Model, state: &mut State, n: usize) -> Result<(), SimError> {
+    for _ in 0..n {
+        step(model, state)?;
+    }
+    Ok(())
+}
+
+/// Joint targets → rapier motor targets; kinematic targets → next kinematic poses.
+fn stage_inputs(model: &Model, state: &mut State) -> Result<(), SimError> {
+    for (i, j) in model.joints.iter().enumerate() {
+        if j.motor.is_some() {
+            let target = state.joint_targets[i];
+            if !target.is_finite() {
+                return Err(SimError::InvalidInput(format!("joint \"{}\" target is {target}", j.name)));
+            }
+            state.rigid.set_motor_target(j, state.rigid.joints[i], target);
+        }
+    }
+    for (i, target) in state.kinematic_targets.iter_mut().enumerate() {
+        if let Some(pose) = target.take() {
+            if !pose.is_finite() {
+                return Err(SimError::InvalidInput(format!(
+                    "body \"{}\" kinematic target is not finite",
+                    model.bodies[i].name
+                )));
+            }
+            if model.bodies[i].kind == BodyKind::Kinematic {
+                state.rigid.world.bodies[state.rigid.bodies[i]].set_next_kinematic_position(pose);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Soft predict, contact detection, position iterations, velocities; accumulates reactions.
+fn stage_soft(model: &Model, state: &mut State) -> StepReport {
+    let dt = model.solver.dt;
+    let nb = model.bodies.len();
+    let c = &mut state.contacts;
+    c.from_soft.fill(Vector::ZERO);
+    c.torque_from_soft.fill(Vector::ZERO);
+    c.per_soft.fill(Vector::ZERO);
+    let mut report = StepReport::default();
+    if model.soft_bodies.is_empty() {
+        return report;
+    }
+    contact::snapshot_colliders(&state.rigid, &mut state.buffers.colliders);
+    for (si, (sm, ss)) in model.soft_bodies.iter().zip(state.soft.iter_mut()).enumerate() {
+        let substeps = sm.desc.substeps.max(1);
+        let h = dt / substeps as f64;
+        for _ in 0..substeps {
+            solver::predict(sm, ss, model.solver.gravity, h);
+            solver::solve_link_velocities(sm, ss, h);
+            pose_matching::apply(sm, ss);
+            contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
+            for _ in 0..sm.desc.material.piterations {
+                solver::solve_links(sm, ss, h);
+                contact::solve(sm, ss, &mut state.buffers);
+            }
+            solver::finish_velocities(sm, ss, h);
+            if sm.desc.material.k_mt > 0.0 {
+                pose_matching::update_frame(sm, ss);
+            }
+            report.node_contacts += state.buffers.nodes.len();
+            report.face_contacts += state.buffers.faces.len();
+            let colliders = &state.rigid.colliders;
+            let snaps = &state.buffers.colliders;
+            let c = &mut state.contacts;
+            contact::reactions(sm, ss, &state.buffers, h, 1.0 / substeps as f64, |ci, force, point| {
+                let body = colliders[ci as usize].body.0;
+                c.from_soft[body] += force;
+                c.torque_from_soft[body] += (point - snaps[ci as usize].com).cross(force);
+                c.per_soft[si * nb + body] += force;
+            });
+        }
+    }
+    report
+}
+
+/// Soft reactions and user forces → rapier forces; rapier step (joints, motors, rigid contacts).
+fn stage_rigid(model: &Model, state: &mut State) {
+    let world = &mut state.rigid.world;
+    for (i, desc) in model.bodies.iter().enumerate() {
+        if desc.kind != BodyKind::Dynamic {
+            continue;
+        }
+        let rb = &mut world.bodies[state.rigid.bodies[i]];
+        rb.reset_forces(false);
+        rb.reset_torques(false);
+        rb.add_force(state.contacts.from_soft[i] + state.external_forces[i], true);
+        rb.add_torque(state.contacts.torque_from_soft[i], true);
+    }
+    world.step();
+}
+
+/// Joint wrenches and rigid contact forces from rapier's impulses.
+fn stage_sensors(model: &Model, state: &mut State) {
+    // rapier stores the impulses of the last substep only.
+    let substep = model.solver.dt / model.solver.rigid_substeps as f64;
+    let world = &state.rigid.world;
+    for (i, j) in model.joints.iter().enumerate() {
+        if !j.feedback {
+            continue;
+        }
+        let Some(joint) = world.impulse_joints.get(state.rigid.joints[i]) else { continue };
+        let b1 = &world.bodies[joint.body1()];
+        let frame1 = *b1.position() * joint.data.local_frame1;
+        let imp = joint.impulses;
+        let lin = Vector::new(imp[0], imp[1], imp[2]) / substep;
+        let ang = Vector::new(imp[3], imp[4], imp[5]) / substep;
+        // The stored impulse acts on body 1 (the parent); the child receives its opposite.
+        state.joint_wrenches[i] = Wrench { force: -(frame1.rotation * lin), torque: -(frame1.rotation * ang) };
+    }
+    let from_rigid = &mut state.contacts.from_rigid;
+    from_rigid.fill(Vector::ZERO);
+    for pair in world.narrow_phase.contact_pairs() {
+        if !pair.has_any_active_contact() {
+            continue;
+        }
+        // Contact impulses, unlike joint impulses, are accumulated over the whole step.
+        let impulse = pair.total_impulse() / model.solver.dt;
+        let (Some(c1), Some(c2)) = (world.colliders.get(pair.collider1), world.colliders.get(pair.collider2)) else {
+            continue;
+        };
+        for (collider, sign) in [(c1, -1.0), (c2, 1.0)] {
+            if let Some(parent) = collider.parent()
+                && let Some(idx) = state.rigid.bodies.iter().position(|h| *h == parent)
+            {
+                from_rigid[idx] += impulse * sign;
+            }
+        }
+    }
+}
+
+/// Non-finite or exploding values end the step with an error naming the body and node.
+fn stage_guard(model: &Model, state: &State) -> Result<(), SimError> {
+    let max_speed2 = model.solver.max_speed * model.solver.max_speed;
+    for (sm, ss) in model.soft_bodies.iter().zip(&state.soft) {
+        for (i, (x, v)) in ss.positions.iter().zip(&ss.velocities).enumerate() {
+            let bad = if !x.is_finite() {
+                Some("a non-finite position".to_string())
+            } else if !v.is_finite() {
+                Some("a non-finite velocity".to_string())
+            } else if v.length_squared() > max_speed2 {
+                Some(format!("speed {:.3e} m/s above the {} m/s limit", v.length(), model.solver.max_speed))
+            } else {
+                None
+            };
+            if let Some(quantity) = bad {
+                return Err(SimError::Diverged {
+                    time: state.time,
+                    body: format!("soft body \"{}\"", sm.desc.name),
+                    node: Some(i),
+                    quantity,
+                });
+            }
+        }
+    }
+    for (i, desc) in model.bodies.iter().enumerate() {
+        let rb = &state.rigid.world.bodies[state.rigid.bodies[i]];
+        let v = rb.linvel();
+        let bad = if !rb.position().is_finite() || !v.is_finite() || !rb.angvel().is_finite() {
+            Some("a non-finite pose or velocity".to_string())
+        } else if v.length_squared() > max_speed2 {
+            Some(format!("speed {:.3e} m/s above the {} m/s limit", v.length(), model.solver.max_speed))
+        } else {
+            None
+        };
+        if let Some(quantity) = bad {
+            return Err(SimError::Diverged {
+                time: state.time,
+                body: format!("body \"{}\"", desc.name),
+                node: None,
+                quantity,
+            });
+        }
+    }
+    Ok(())
+}

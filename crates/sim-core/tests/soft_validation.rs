@@ -1,0 +1,229 @@
+//! Soft-body physics checked against analytic answers (uniaxial compression, Hertz contact),
+//! plus stability, pinning and determinism.
+
+use sim_core::prelude::*;
+
+fn no_gravity(b: &mut ModelBuilder) {
+    b.solver_mut().gravity = Vector::ZERO;
+}
+
+/// A frictionless block (E, 4 × 4 × 2 cm) compressed by 5 % between a static floor and a
+/// kinematic plate; returns the plate's reaction (N).
+fn compression_reaction(youngs: f64) -> f64 {
+    let (sx, sy, sz) = (0.04, 0.04, 0.02);
+    let strain = 0.05;
+    let mut b = ModelBuilder::new();
+    no_gravity(&mut b);
+    let spec = LatticeSpec {
+        min_corner: Vector::new(-sx / 2.0, -sy / 2.0, 0.0),
+        size: Vector::new(sx, sy, sz),
+        counts: [9, 9, 5],
+    };
+    let mut block = SoftBodyDesc::lattice_physical("block", spec, youngs, 1000.0);
+    let margin = block.margin;
+    // Frictionless plates (kDF 0) let the block expand sideways: uniaxial stress, F = E·A·ε.
+    // Full hardness so the static answer does not depend on residual penetration.
+    block.material.k_df = 0.0;
+    block.material.k_khr = 1.0;
+    block.material.k_dp = 0.02;
+    b.add_soft_body(block);
+    b.add_body(
+        RigidBodyDesc::fixed("floor")
+            .translation(Vector::new(0.0, 0.0, -margin - 0.01))
+            .collider(ColliderDesc::cuboid(0.1, 0.1, 0.01)),
+    );
+    let plate_z0 = sz + margin + 0.01;
+    let plate = b.add_body(
+        RigidBodyDesc::kinematic("plate")
+            .translation(Vector::new(0.0, 0.0, plate_z0))
+            .collider(ColliderDesc::cuboid(0.1, 0.1, 0.01)),
+    );
+    let model = b.build().unwrap();
+    let mut s = State::new(&model);
+    let ramp = 300;
+    let mut force = 0.0;
+    for k in 0..800 {
+        let f = ((k + 1) as f64 / ramp as f64).min(1.0);
+        s.set_kinematic_target(plate, Pose::from_translation(Vector::new(0.0, 0.0, plate_z0 - f * strain * sz)));
+        step(&model, &mut s).unwrap();
+        if k >= 700 {
+            force += s.contact_force(plate).z / 100.0;
+        }
+    }
+    let expected = youngs * sx * sy * strain;
+    eprintln!("E = {youngs} Pa: reaction {force:.5} N, E·A·ε = {expected:.5} N");
+    force / expected
+}
+
+#[test]
+fn lattice_compressed_five_percent_reacts_with_e_a_epsilon() {
+    for e in [5e3, 50e3] {
+        let ratio = compression_reaction(e);
+        // The 10 %: the lattice is exact for homogeneous strain by construction; what is
+        // left is non-uniform strain at the plates and XPBD's finite iteration count.
+        assert!((ratio - 1.0).abs() <= 0.10, "E = {e}: reaction / (E A ε) = {ratio}");
+    }
+}
+
+#[test]
+fn sphere_indenting_fine_lattice_follows_hertz_exponent() {
+    // Quarter model: symmetry planes x = 0 and y = 0 are frictionless walls, the sphere's centre
+    // is on the block's corner axis. 0.5 mm lattice, 5 mm sphere. Nodes of 0.125 mg on 2 N/m
+    // links have k·dt²/m = 16 at 1 ms: 8 substeps bring that to 0.25, where XPBD converges.
+    let (sx, sy, sz) = (0.010, 0.010, 0.006);
+    let r = 0.005;
+    let e = 10e3;
+    let mut b = ModelBuilder::new();
+    no_gravity(&mut b);
+    let spec = LatticeSpec { min_corner: Vector::ZERO, size: Vector::new(sx, sy, sz), counts: [21, 21, 13] };
+    let mut block = SoftBodyDesc::lattice_physical("block", spec, e, 1000.0);
+    let margin = block.margin;
+    block.material.k_df = 0.0;
+    block.material.k_khr = 1.0;
+    block.material.k_dp = 0.05;
+    block.material.piterations = 4;
+    block.substeps = 8;
+    let bottom: Vec<usize> = (0..21 * 21).collect();
+    let block = block.fix_nodes(&bottom);
+    b.add_soft_body(block);
+    for (name, normal, at) in
+        [("wall_x", Vector::X, Vector::new(-margin, 0.0, 0.0)), ("wall_y", Vector::Y, Vector::new(0.0, -margin, 0.0))]
+    {
+        b.add_body(RigidBodyDesc::fixed(name).translation(at).collider(ColliderDesc::new(Shape::Plane { normal })));
+    }
+    let z_touch = sz + margin + r;
+    let sphere = b.add_body(
+        RigidBodyDesc::kinematic("sphere").translation(Vector::new(0.0, 0.0, z_touch)).collider(ColliderDesc::ball(r)),
+    );
+    let model = b.build().unwrap();
+    let mut s = State::new(&model);
+    let speed = 0.002; // m/s: slow against the block's ~4 ms wave transit
+    let mut samples = Vec::new();
+    let steps = 600;
+    for k in 0..steps {
+        let depth = speed * (k + 1) as f64 * model.dt();
+        s.set_kinematic_target(sphere, Pose::from_translation(Vector::new(0.0, 0.0, z_touch - depth)));
+        step(&model, &mut s).unwrap();
+        let f = s.contact_force(sphere).z;
+        if depth >= 0.0003 && f > 0.0 {
+            samples.push((depth.ln(), f.ln()));
+        }
+    }
+    let n = samples.len() as f64;
+    let (mx, my) = samples.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let sxy: f64 = samples.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = samples.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let exponent = sxy / sxx;
+    let d = speed * steps as f64 * model.dt();
+    let hertz_quarter = 4.0 / 3.0 * e / (1.0 - 0.0625) * r.sqrt() * d.powf(1.5) / 4.0;
+    eprintln!(
+        "Hertz exponent {exponent:.3}; force at {d} m: {:.4} N vs Hertz {:.4} N",
+        s.contact_force(sphere).z,
+        hertz_quarter
+    );
+    // The 1.5 ± 0.2: discreteness (a/h = 2.4 to 4.9 over the fit) bends the curve.
+    assert!((exponent - 1.5).abs() <= 0.2, "exponent {exponent}");
+}
+
+/// A 7.5 mm sphere probe on a vertical prismatic joint from a static anchor (no motor): it can
+/// only move along z, like the PSM's insertion axis.
+fn probe_on_slider(b: &mut ModelBuilder, at: Vector, mass: f64) -> BodyId {
+    let anchor = b.add_body(RigidBodyDesc::fixed("anchor").translation(at + Vector::new(0.0, 0.0, 0.2)));
+    let probe = b.add_body(
+        RigidBodyDesc::dynamic("probe")
+            .translation(at)
+            .collider(ColliderDesc::ball(0.0075))
+            .mass(mass)
+            .damping(2.0, 2.0),
+    );
+    b.add_joint(
+        JointDesc::prismatic("slider", anchor, probe, Vector::Z).anchors(Vector::new(0.0, 0.0, -0.2), Vector::ZERO),
+    );
+    probe
+}
+
+fn thesis_sponge(b: &mut ModelBuilder, counts: [usize; 3], material: SoftMaterial) -> SoftBodyId {
+    let spec = LatticeSpec { min_corner: Vector::new(-0.05, -0.05, 0.0), size: Vector::new(0.1, 0.1, 0.05), counts };
+    b.add_soft_body(SoftBodyDesc::lattice_bullet("sponge", spec, 0.1, material))
+}
+
+#[test]
+fn sponge_dropped_on_table_comes_to_rest_for_thesis_sweep_values() {
+    for (k_lst, k_mt) in [(0.008, 0.0001), (0.08, 0.0001), (0.8, 0.0001), (0.7, 0.0005), (0.7, 0.005), (0.7, 0.05)] {
+        let mut b = ModelBuilder::new();
+        b.add_body(
+            RigidBodyDesc::fixed("table")
+                .translation(Vector::new(0.0, 0.0, -0.03))
+                .collider(ColliderDesc::cuboid(0.3, 0.3, 0.01)),
+        );
+        let material = SoftMaterial { k_lst, k_mt, ..SoftMaterial::thesis_sponge() };
+        let sponge = thesis_sponge(&mut b, [9, 9, 5], material);
+        let model = b.build().unwrap();
+        let mut s = State::new(&model);
+        let mut peak: f64 = 0.0;
+        for _ in 0..10_000 {
+            step(&model, &mut s).unwrap_or_else(|e| panic!("kLST {k_lst}, kMT {k_mt}: {e}"));
+            peak = peak.max(s.soft_body(sponge).kinetic_energy(&model.soft_bodies[0]));
+        }
+        let ke = s.soft_body(sponge).kinetic_energy(&model.soft_bodies[0]);
+        let com = s.soft_body(sponge).center_of_mass(&model.soft_bodies[0]);
+        eprintln!("kLST {k_lst} kMT {k_mt}: KE peak {peak:.3e} J, final {ke:.3e} J, com z {:.4}", com.z);
+        // At rest: the kinetic energy has decayed by 6 orders of magnitude from the fall's peak.
+        assert!(ke < peak * 1e-6, "kLST {k_lst}, kMT {k_mt}: KE {ke} J vs peak {peak} J");
+        // On the table, not through it (table top at z = −0.02).
+        let min_z = s.soft_body(sponge).positions.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        assert!(min_z > -0.0205, "sponge sank into the table: min z {min_z}");
+    }
+}
+
+#[test]
+fn pinned_cloth_sags_keeps_its_pins_and_stops_a_probe_at_2n() {
+    let mut b = ModelBuilder::new();
+    let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [30, 30], 0.05)
+        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, piterations: 4, ..SoftMaterial::default() });
+    let pins: Vec<usize> = (0..900).filter(|&i| cloth.masses[i] == 0.0).collect();
+    let cloth_id = b.add_soft_body(cloth);
+    let probe = probe_on_slider(&mut b, Vector::new(0.01, 0.005, 0.12), 0.001);
+    let model = b.build().unwrap();
+    let mut s = State::new(&model);
+    let rest = model.soft_bodies[0].desc.nodes.clone();
+    step_n(&model, &mut s, 1000).unwrap();
+    let centre = s.soft_body(cloth_id).positions[15 * 30 + 15];
+    assert!(centre.z < 0.1 - 0.001, "cloth did not sag: centre z {}", centre.z);
+    s.set_external_force(probe, Vector::new(0.0, 0.0, -2.0 + 0.001 * 9.81));
+    step_n(&model, &mut s, 3000).unwrap();
+    let positions = &s.soft_body(cloth_id).positions;
+    for &p in &pins {
+        assert_eq!(positions[p], rest[p], "pin {p} moved");
+    }
+    let tip = s.body_pose(probe).translation;
+    // Not through: every cloth node within the probe's footprint lies below its centre.
+    for p in positions.iter().filter(|p| ((p.x - tip.x).powi(2) + (p.y - tip.y).powi(2)).sqrt() < 0.0075) {
+        assert!(p.z < tip.z, "cloth node {p:?} above probe centre {tip:?}: the probe passed through");
+    }
+    let f = s.contact_force(probe).z;
+    // Quasi-static: the cloth carries the 2 N push (probe weight cancelled above), to 2 %.
+    assert!((f - 2.0).abs() < 0.04, "cloth pushes the probe with {f} N");
+}
+
+#[test]
+fn same_model_and_inputs_give_bit_identical_states() {
+    let run = || {
+        let mut b = ModelBuilder::new();
+        b.add_body(
+            RigidBodyDesc::fixed("table")
+                .translation(Vector::new(0.0, 0.0, -0.03))
+                .collider(ColliderDesc::cuboid(0.3, 0.3, 0.01)),
+        );
+        thesis_sponge(&mut b, [9, 9, 5], SoftMaterial::thesis_sponge());
+        let probe = probe_on_slider(&mut b, Vector::new(0.003, 0.0, 0.07), 0.01);
+        let model = b.build().unwrap();
+        let mut s = State::new(&model);
+        s.set_external_force(probe, Vector::new(0.0, 0.0, -1.0));
+        step_n(&model, &mut s, 1500).unwrap();
+        s.hash()
+    };
+    let hashes = [run(), run(), run()];
+    assert_eq!(hashes[0], hashes[1]);
+    assert_eq!(hashes[1], hashes[2]);
+}
