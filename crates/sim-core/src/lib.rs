@@ -24,6 +24,7 @@ pub mod mesh;
 pub mod model;
 pub(crate) mod rigid;
 pub mod scene;
+pub mod scenes;
 pub mod soft;
 pub mod state;
 pub mod step;

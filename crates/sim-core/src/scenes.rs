@@ -1,0 +1,110 @@
+//! Built-in scenes used by `probesim run`, `probesim bench` and the tests: the thesis sponge as
+//! a lattice, the pinned cloth, and a rigid-only stack, each with the 7.5 mm probe.
+
+use crate::math::Vector;
+use crate::model::{
+    BodyId, ColliderDesc, JointDesc, LatticeSpec, ModelBuilder, RigidBodyDesc, SoftBodyDesc, SoftBodyId, SoftMaterial,
+};
+use crate::{Model, ModelError, State};
+
+/// Radius of the thesis's `tip_ball` (m).
+pub const PROBE_RADIUS: f64 = 0.0075;
+
+/// A built-in scene: the model plus the handles a driver needs.
+#[derive(Debug, Clone)]
+pub struct BuiltinScene {
+    /// Scene name (as printed by the benchmark).
+    pub name: String,
+    /// The compiled model.
+    pub model: Model,
+    /// The probe body, if any.
+    pub probe: Option<BodyId>,
+    /// The soft body, if any.
+    pub soft: Option<SoftBodyId>,
+    /// Downward force the probe is pushed with (N, plus its weight), 0 for none.
+    pub press_force: f64,
+}
+
+impl BuiltinScene {
+    /// A fresh state with the probe's press force applied.
+    pub fn initial_state(&self) -> State {
+        let mut s = State::new(&self.model);
+        if let Some(p) = self.probe {
+            let weight = self.model.bodies[p.0].mass.unwrap_or(0.0) * 9.81;
+            s.set_external_force(p, Vector::new(0.0, 0.0, -(self.press_force - weight).max(0.0)));
+        }
+        s
+    }
+}
+
+fn table(b: &mut ModelBuilder) {
+    b.add_body(
+        RigidBodyDesc::fixed("table")
+            .translation(Vector::new(0.0, 0.0, -0.01))
+            .collider(ColliderDesc::cuboid(0.3, 0.3, 0.01).friction(0.5)),
+    );
+}
+
+/// The probe on a vertical prismatic joint (the PSM insertion axis), free to slide, pushed
+/// down by a constant force: a force-controlled press.
+fn probe(b: &mut ModelBuilder, at: Vector) -> BodyId {
+    let anchor = b.add_body(RigidBodyDesc::fixed("probe_anchor").translation(at + Vector::new(0.0, 0.0, 0.2)));
+    let probe = b.add_body(
+        RigidBodyDesc::dynamic("probe")
+            .translation(at)
+            .collider(ColliderDesc::ball(PROBE_RADIUS).friction(0.5))
+            .mass(0.01)
+            .damping(2.0, 2.0),
+    );
+    b.add_joint(JointDesc::prismatic("probe_slider", anchor, probe, Vector::Z).anchors(Vector::new(0.0, 0.0, -0.2), Vector::ZERO));
+    probe
+}
+
+/// The thesis sponge (10 × 10 × 5 cm, 0.1 kg, Bullet settings of `sponge_default.yaml`) as an
+/// nx × ny × nz lattice on a table, with the probe pressing its centre at 2 N.
+pub fn sponge_lattice(counts: [usize; 3]) -> Result<BuiltinScene, ModelError> {
+    let mut b = ModelBuilder::new();
+    table(&mut b);
+    let spec = LatticeSpec { min_corner: Vector::new(-0.05, -0.05, 0.0), size: Vector::new(0.1, 0.1, 0.05), counts };
+    let soft = b.add_soft_body(SoftBodyDesc::lattice_bullet("sponge", spec, 0.1, SoftMaterial::thesis_sponge()));
+    let probe = probe(&mut b, Vector::new(0.0, 0.0, 0.05 + PROBE_RADIUS + 0.002));
+    Ok(BuiltinScene {
+        name: format!("sponge_{}x{}x{}", counts[0], counts[1], counts[2]),
+        model: b.build()?,
+        probe: Some(probe),
+        soft: Some(soft),
+        press_force: 2.0,
+    })
+}
+
+/// A 30 × 30 cm cloth of n × n nodes pinned at its four corners, with the probe pressing its
+/// centre at 2 N.
+pub fn cloth(n: usize) -> Result<BuiltinScene, ModelError> {
+    let mut b = ModelBuilder::new();
+    let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [n, n], 0.05)
+        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, ..SoftMaterial::default() });
+    let soft = b.add_soft_body(cloth);
+    let probe = probe(&mut b, Vector::new(0.004, 0.003, 0.1 + PROBE_RADIUS + 0.002));
+    Ok(BuiltinScene { name: format!("cloth_{n}x{n}"), model: b.build()?, probe: Some(probe), soft: Some(soft), press_force: 2.0 })
+}
+
+/// Rigid only: the probe pressing a static box, plus a small stack of dynamic boxes.
+pub fn rigid_only() -> Result<BuiltinScene, ModelError> {
+    let mut b = ModelBuilder::new();
+    table(&mut b);
+    for k in 0..4 {
+        b.add_body(
+            RigidBodyDesc::dynamic(format!("box{k}"))
+                .translation(Vector::new(0.1, 0.0, 0.01 + 0.02 * k as f64))
+                .collider(ColliderDesc::cuboid(0.01, 0.01, 0.01))
+                .mass(0.05),
+        );
+    }
+    let probe = probe(&mut b, Vector::new(0.0, 0.0, PROBE_RADIUS + 0.002));
+    Ok(BuiltinScene { name: "rigid_only".into(), model: b.build()?, probe: Some(probe), soft: None, press_force: 2.0 })
+}
+
+/// The scene `probesim run` uses without arguments: the 9 × 9 × 5 thesis sponge.
+pub fn default_sponge() -> Result<BuiltinScene, ModelError> {
+    sponge_lattice([9, 9, 5])
+}
