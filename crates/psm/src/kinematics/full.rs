@@ -170,8 +170,8 @@ impl Psm {
         let target = [p7.x, p7.y, p7.z];
         let reach = self.reach();
         let distance = p7.norm();
-        // `!(a <= b)` also refuses an overflowed (infinite) distance.
-        if !(distance <= reach + LIMIT_SLACK) {
+        // An overflowed (infinite) distance is refused here too.
+        if distance > reach + LIMIT_SLACK {
             let reason = format!(
                 "it is {distance:.6} m from the remote centre of motion; the control point reaches at most {reach:.6} m"
             );

@@ -56,14 +56,14 @@ impl<const N: usize> JointLimits<N> {
     /// `Ok` when every joint value is finite and inside its closed range; otherwise the first
     /// offending joint.
     pub fn check(&self, q: &[f64; N]) -> Result<(), KinematicsError> {
-        for i in 0..N {
-            if !q[i].is_finite() {
+        for (i, &value) in q.iter().enumerate() {
+            if !value.is_finite() {
                 return Err(KinematicsError::NonFinite {
                     what: self.names[i],
                 });
             }
-            if q[i] < self.min[i] || q[i] > self.max[i] {
-                return Err(self.out_of_limits(i, q[i]));
+            if value < self.min[i] || value > self.max[i] {
+                return Err(self.out_of_limits(i, value));
             }
         }
         Ok(())

@@ -14,7 +14,7 @@
 //! * [`rcm`]: shaft direction ↔ outer yaw/pitch about the RCM.
 //! * [`limits`]: joint limits, [`JointLimits`].
 //! * [`base`]: the base ↔ world transform, [`PsmBase`].
-//! * [`error`]: [`KinematicsError`].
+//! * [`error`]: why a query fails, [`KinematicsError`].
 
 pub mod base;
 pub mod dh;
@@ -30,6 +30,9 @@ pub use error::KinematicsError;
 pub use full::Psm;
 pub use limits::{JointLimits, ProbeLimits, PsmLimits};
 pub use probe::ProbePsm;
+
+/// The nalgebra types of this API, so that users need not depend on nalgebra themselves.
+pub use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// Distance from the RCM to the instrument-holder origin along the insertion axis at zero
 /// insertion, l_RCC (m, dVRK user guide, thesis Table B.2).

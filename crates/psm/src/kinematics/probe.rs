@@ -84,7 +84,7 @@ impl ProbePsm {
         }
         let r = target.coords.norm();
         let (near, far) = self.reach();
-        if !(r >= near - LIMIT_SLACK && r <= far + LIMIT_SLACK) || r < MIN_DIRECTION_RADIUS {
+        if r < near - LIMIT_SLACK || r > far + LIMIT_SLACK || r < MIN_DIRECTION_RADIUS {
             return Err(KinematicsError::Unreachable {
                 target: [target.x, target.y, target.z],
                 reason: format!(
