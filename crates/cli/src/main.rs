@@ -9,7 +9,7 @@ use std::process::ExitCode;
 /// probesim: a fast, deterministic simulator of a da Vinci PSM probe pressing on rigid and
 /// soft bodies.
 #[derive(Parser)]
-#[command(name = "probesim", version, about, long_about = None)]
+#[command(name = "probesim", version, about, long_about = None, after_help = "Examples:\n  probesim run\n  probesim bench\n  probesim psm fk --probe --q 0 0 0.1")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -17,6 +17,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Simulate a scene and print a JSON summary (default: the thesis sponge with the probe).
+    Run(commands::run::RunArgs),
+    /// Benchmark the built-in scenes (one JSON line per scene; use a release build).
+    Bench(commands::bench::BenchArgs),
     /// Forward/inverse kinematics of the dVRK PSM and the probe PSM.
     Psm(commands::psm::PsmArgs),
 }
@@ -25,6 +29,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let mut stdout = std::io::stdout().lock();
     let result = match &cli.command {
+        Command::Run(args) => commands::run::run(args, &mut stdout),
+        Command::Bench(args) => commands::bench::run(args, &mut stdout),
         Command::Psm(args) => commands::psm::run(args, &mut stdout),
     };
     match result {

@@ -4,34 +4,20 @@ use serde_json::Value;
 use std::process::{Command, Output};
 
 fn probesim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_probesim"))
-        .args(args)
-        .output()
-        .expect("the probesim binary runs")
+    Command::new(env!("CARGO_BIN_EXE_probesim")).args(args).output().expect("the probesim binary runs")
 }
 
 /// Runs a command that must succeed and print exactly one line of JSON.
 fn json(args: &[&str]) -> Value {
     let out = probesim(args);
     let stdout = String::from_utf8(out.stdout).expect("UTF-8 output");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        stdout.ends_with('\n') && stdout.trim_end().lines().count() == 1,
-        "{stdout:?}"
-    );
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.ends_with('\n') && stdout.trim_end().lines().count() == 1, "{stdout:?}");
     serde_json::from_str(&stdout).expect("valid JSON")
 }
 
 fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("an array")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
+    v.as_array().expect("an array").iter().map(|x| x.as_f64().expect("a number")).collect()
 }
 
 fn matrix(v: &Value) -> Vec<Vec<f64>> {
@@ -55,11 +41,7 @@ fn run_with(prefix: &[&str], flag: &str, values: &[f64], suffix: &[&str]) -> Val
 fn assert_usage_error(args: &[&str]) {
     let out = probesim(args);
     assert_eq!(out.status.code(), Some(2), "{args:?}");
-    assert!(
-        out.stdout.is_empty(),
-        "{args:?} printed {:?}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    assert!(out.stdout.is_empty(), "{args:?} printed {:?}", String::from_utf8_lossy(&out.stdout));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.trim().is_empty(), "{args:?}: no message");
 }
@@ -78,10 +60,7 @@ fn fk_at_home_puts_the_control_point_on_the_axis_below_the_rcm() {
     let xyz = numbers(&v["xyz"]);
     // q3 − l_RCC + l_tool + l_Pitch2Yaw + l_Yaw2CtrlPnt = 0.1 − 0.4318 + 0.4162 + 0.0091 + 0.0102.
     let depth = 0.1 - 0.4318 + 0.4162 + 0.0091 + 0.0102;
-    assert!(
-        xyz[0].abs() < TOL && xyz[1].abs() < TOL && (xyz[2] + depth).abs() < TOL,
-        "{xyz:?}"
-    );
+    assert!(xyz[0].abs() < TOL && xyz[1].abs() < TOL && (xyz[2] + depth).abs() < TOL, "{xyz:?}");
     let pose = matrix(&v["pose"]);
     assert_eq!(pose.len(), 4);
     assert_eq!(pose[3], vec![0.0, 0.0, 0.0, 1.0]);
@@ -96,11 +75,7 @@ fn fk_probe_follows_thesis_equations_4_2_to_4_4() {
     let v = run_with(&["psm", "fk", "--probe"], "--q", &q, &[]);
     let xyz = numbers(&v["xyz"]);
     let l = 0.4162 + 0.04 - 0.4318 + q[2];
-    let expected = [
-        q[0].sin() * q[1].cos() * l,
-        -q[1].sin() * l,
-        -q[0].cos() * q[1].cos() * l,
-    ];
+    let expected = [q[0].sin() * q[1].cos() * l, -q[1].sin() * l, -q[0].cos() * q[1].cos() * l];
     for (got, want) in xyz.iter().zip(expected) {
         assert!((got - want).abs() < TOL, "{xyz:?} vs {expected:?}");
     }
@@ -135,15 +110,8 @@ fn full_ik_with_rpy_inverts_full_fk() {
     let pose = matrix(&run_with(&["psm", "fk"], "--q", &q, &[])["pose"]);
     // R = Rz(yaw)·Ry(pitch)·Rx(roll): R20 = −sin(pitch), R21/R22 and R10/R00 give roll and yaw.
     let pitch = (-pose[2][0]).asin();
-    assert!(
-        pitch.cos() > 0.5,
-        "keep away from the roll-pitch-yaw singularity"
-    );
-    let rpy = [
-        pose[2][1].atan2(pose[2][2]),
-        pitch,
-        pose[1][0].atan2(pose[0][0]),
-    ];
+    assert!(pitch.cos() > 0.5, "keep away from the roll-pitch-yaw singularity");
+    let rpy = [pose[2][1].atan2(pose[2][2]), pitch, pose[1][0].atan2(pose[0][0])];
     let xyz = [pose[0][3], pose[1][3], pose[2][3]];
     let rpy_args = arg(&rpy);
     let mut suffix = vec!["--rpy"];
@@ -158,9 +126,7 @@ fn full_ik_with_rpy_inverts_full_fk() {
 fn wrong_joint_counts_exit_with_2() {
     assert_usage_error(&["psm", "fk", "--q", "0", "0"]);
     assert_usage_error(&["psm", "fk", "--q", "0", "0", "0.1", "0"]);
-    assert_usage_error(&[
-        "psm", "fk", "--probe", "--q", "0", "0", "0.1", "0", "0", "0",
-    ]);
+    assert_usage_error(&["psm", "fk", "--probe", "--q", "0", "0", "0.1", "0", "0", "0"]);
     assert_usage_error(&["psm", "ik", "--xyz", "0", "0"]);
 }
 
@@ -180,22 +146,9 @@ fn unreachable_targets_exit_with_2() {
     // Within 0.0244 m of the RCM the probe's ball cannot go.
     assert_usage_error(&["psm", "ik", "--probe", "--xyz", "0", "0", "-0.01"]);
     // The wrist cannot bend 90°: tool x axis along the shaft.
-    assert_usage_error(&[
-        "psm",
-        "ik",
-        "--xyz",
-        "0",
-        "0",
-        "-0.15",
-        "--rpy",
-        "0",
-        "1.5707963",
-        "0",
-    ]);
+    assert_usage_error(&["psm", "ik", "--xyz", "0", "0", "-0.15", "--rpy", "0", "1.5707963", "0"]);
     // The probe has no orientation to set.
-    assert_usage_error(&[
-        "psm", "ik", "--probe", "--xyz", "0", "0", "-0.1", "--rpy", "0", "0", "0",
-    ]);
+    assert_usage_error(&["psm", "ik", "--probe", "--xyz", "0", "0", "-0.1", "--rpy", "0", "0", "0"]);
 }
 
 #[test]
@@ -204,9 +157,6 @@ fn help_shows_examples() {
         let out = probesim(&["psm", sub, "--help"]);
         assert!(out.status.success());
         let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            text.contains("Examples:") && text.contains(&format!("probesim psm {sub}")),
-            "{text}"
-        );
+        assert!(text.contains("Examples:") && text.contains(&format!("probesim psm {sub}")), "{text}");
     }
 }

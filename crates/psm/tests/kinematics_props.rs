@@ -9,23 +9,13 @@ use psm::kinematics::{L_PITCH_TO_YAW, L_TOOL, PROBE_TIP_OFFSET, ProbePsm, Psm, P
 const CASES: u32 = 2000;
 
 fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: CASES,
-        ..ProptestConfig::default()
-    }
+    ProptestConfig { cases: CASES, ..ProptestConfig::default() }
 }
 
 /// Joint values uniform over the dVRK limits, with the insertion drawn from `insertion`.
 fn joints(insertion: std::ops::RangeInclusive<f64>) -> impl Strategy<Value = [f64; 6]> {
     let l = PsmLimits::dvrk_psm();
-    (
-        l.min[0]..=l.max[0],
-        l.min[1]..=l.max[1],
-        insertion,
-        l.min[3]..=l.max[3],
-        l.min[4]..=l.max[4],
-        l.min[5]..=l.max[5],
-    )
+    (l.min[0]..=l.max[0], l.min[1]..=l.max[1], insertion, l.min[3]..=l.max[3], l.min[4]..=l.max[4], l.min[5]..=l.max[5])
         .prop_map(|(a, b, c, d, e, f)| [a, b, c, d, e, f])
 }
 

@@ -56,7 +56,10 @@ fn probe(b: &mut ModelBuilder, at: Vector) -> BodyId {
             .mass(0.01)
             .damping(2.0, 2.0),
     );
-    b.add_joint(JointDesc::prismatic("probe_slider", anchor, probe, Vector::Z).anchors(Vector::new(0.0, 0.0, -0.2), Vector::ZERO));
+    b.add_joint(
+        JointDesc::prismatic("probe_slider", anchor, probe, Vector::Z)
+            .anchors(Vector::new(0.0, 0.0, -0.2), Vector::ZERO),
+    );
     probe
 }
 
@@ -85,7 +88,13 @@ pub fn cloth(n: usize) -> Result<BuiltinScene, ModelError> {
         .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, ..SoftMaterial::default() });
     let soft = b.add_soft_body(cloth);
     let probe = probe(&mut b, Vector::new(0.004, 0.003, 0.1 + PROBE_RADIUS + 0.002));
-    Ok(BuiltinScene { name: format!("cloth_{n}x{n}"), model: b.build()?, probe: Some(probe), soft: Some(soft), press_force: 2.0 })
+    Ok(BuiltinScene {
+        name: format!("cloth_{n}x{n}"),
+        model: b.build()?,
+        probe: Some(probe),
+        soft: Some(soft),
+        press_force: 2.0,
+    })
 }
 
 /// Rigid only: the probe pressing a static box, plus a small stack of dynamic boxes.

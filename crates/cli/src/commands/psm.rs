@@ -112,12 +112,11 @@ pub fn run(args: &PsmArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
 fn forward(args: &FkArgs) -> Result<FkOutput, CliError> {
     finite("--q", &args.q)?;
     let pose = if args.probe {
-        let q: [f64; 3] = args.q.as_slice().try_into().map_err(|_| {
-            usage(format!(
-                "--q takes 3 values for the probe PSM (q1 q2 q3), got {}",
-                args.q.len()
-            ))
-        })?;
+        let q: [f64; 3] = args
+            .q
+            .as_slice()
+            .try_into()
+            .map_err(|_| usage(format!("--q takes 3 values for the probe PSM (q1 q2 q3), got {}", args.q.len())))?;
         let probe = ProbePsm::new();
         probe.limits.check(&q).map_err(|e| usage(e.to_string()))?;
         probe.fk_pose(&q)
@@ -127,22 +126,15 @@ fn forward(args: &FkArgs) -> Result<FkOutput, CliError> {
             [q1, q2, q3, q4, q5, q6] => [q1, q2, q3, q4, q5, q6],
             _ => {
                 let n = args.q.len();
-                return Err(usage(format!(
-                    "--q takes 3 or 6 values for the full PSM (q1 q2 q3 [q4 q5 q6]), got {n}"
-                )));
+                return Err(usage(format!("--q takes 3 or 6 values for the full PSM (q1 q2 q3 [q4 q5 q6]), got {n}")));
             }
         };
-        PsmLimits::dvrk_psm()
-            .check(&q)
-            .map_err(|e| usage(e.to_string()))?;
+        PsmLimits::dvrk_psm().check(&q).map_err(|e| usage(e.to_string()))?;
         Psm::new().fk(&q)
     };
     let m = pose.to_homogeneous();
     let t = pose.translation.vector;
-    Ok(FkOutput {
-        pose: std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])),
-        xyz: [t.x, t.y, t.z],
-    })
+    Ok(FkOutput { pose: std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])), xyz: [t.x, t.y, t.z] })
 }
 
 fn inverse(args: &IkArgs) -> Result<IkOutput, CliError> {
@@ -150,10 +142,7 @@ fn inverse(args: &IkArgs) -> Result<IkOutput, CliError> {
     let target = match *args.xyz.as_slice() {
         [x, y, z] => Point3::new(x, y, z),
         _ => {
-            return Err(usage(format!(
-                "--xyz takes 3 values, got {}",
-                args.xyz.len()
-            )));
+            return Err(usage(format!("--xyz takes 3 values, got {}", args.xyz.len())));
         }
     };
     let q = if args.probe {
@@ -162,10 +151,7 @@ fn inverse(args: &IkArgs) -> Result<IkOutput, CliError> {
                 "--rpy does not apply with --probe: the probe's three joints set only the ball position".into(),
             ));
         }
-        ProbePsm::new()
-            .ik(&target)
-            .map_err(|e| usage(e.to_string()))?
-            .to_vec()
+        ProbePsm::new().ik(&target).map_err(|e| usage(e.to_string()))?.to_vec()
     } else {
         let pose = match args.rpy.as_deref() {
             Some(rpy) => {
@@ -178,20 +164,14 @@ fn inverse(args: &IkArgs) -> Result<IkOutput, CliError> {
             }
             None => straight_wrist_pose(&target).map_err(|e| usage(e.to_string()))?,
         };
-        Psm::new()
-            .ik(&pose)
-            .map_err(|e| usage(e.to_string()))?
-            .to_vec()
+        Psm::new().ik(&pose).map_err(|e| usage(e.to_string()))?.to_vec()
     };
     Ok(IkOutput { q })
 }
 
 fn finite(flag: &str, values: &[f64]) -> Result<(), CliError> {
     match values.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(usage(format!(
-            "{flag} value {} is not a finite number",
-            i + 1
-        ))),
+        Some(i) => Err(usage(format!("{flag} value {} is not a finite number", i + 1))),
         None => Ok(()),
     }
 }

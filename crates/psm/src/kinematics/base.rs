@@ -37,9 +37,7 @@ impl PsmBase {
     /// zero offsets of AMBF's joints relative to the DH zeros are not checked here.
     pub fn from_adf_base_link(base_link: Isometry3<f64>) -> Self {
         let [x, y, z] = RCM_IN_ADF_BASE_LINK;
-        Self {
-            pose: base_link * Translation3::new(x, y, z),
-        }
+        Self { pose: base_link * Translation3::new(x, y, z) }
     }
 
     /// A point given in the PSM base frame, in world coordinates.
@@ -83,10 +81,7 @@ mod tests {
 
     fn base() -> PsmBase {
         let rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::PI);
-        PsmBase::new(Isometry3::from_parts(
-            Translation3::new(0.5, 0.1, -0.18),
-            rotation,
-        ))
+        PsmBase::new(Isometry3::from_parts(Translation3::new(0.5, 0.1, -0.18), rotation))
     }
 
     #[test]

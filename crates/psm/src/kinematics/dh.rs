@@ -56,55 +56,13 @@ impl DhRow {
 /// The dVRK PSM, thesis Table B.2: outer yaw, outer pitch, insertion, outer roll, wrist pitch,
 /// wrist yaw, then the fixed offset to the tool control point (the jaw is not modelled).
 pub const PSM_DH: [DhRow; 7] = [
-    DhRow {
-        alpha: FRAC_PI_2,
-        a: 0.0,
-        theta: FRAC_PI_2,
-        d: 0.0,
-        kind: JointKind::Revolute,
-    },
-    DhRow {
-        alpha: -FRAC_PI_2,
-        a: 0.0,
-        theta: -FRAC_PI_2,
-        d: 0.0,
-        kind: JointKind::Revolute,
-    },
-    DhRow {
-        alpha: FRAC_PI_2,
-        a: 0.0,
-        theta: 0.0,
-        d: -L_RCC,
-        kind: JointKind::Prismatic,
-    },
-    DhRow {
-        alpha: 0.0,
-        a: 0.0,
-        theta: 0.0,
-        d: L_TOOL,
-        kind: JointKind::Revolute,
-    },
-    DhRow {
-        alpha: -FRAC_PI_2,
-        a: 0.0,
-        theta: -FRAC_PI_2,
-        d: 0.0,
-        kind: JointKind::Revolute,
-    },
-    DhRow {
-        alpha: -FRAC_PI_2,
-        a: L_PITCH_TO_YAW,
-        theta: -FRAC_PI_2,
-        d: 0.0,
-        kind: JointKind::Revolute,
-    },
-    DhRow {
-        alpha: -FRAC_PI_2,
-        a: 0.0,
-        theta: 0.0,
-        d: L_YAW_TO_CONTROL_POINT,
-        kind: JointKind::Fixed,
-    },
+    DhRow { alpha: FRAC_PI_2, a: 0.0, theta: FRAC_PI_2, d: 0.0, kind: JointKind::Revolute },
+    DhRow { alpha: -FRAC_PI_2, a: 0.0, theta: -FRAC_PI_2, d: 0.0, kind: JointKind::Revolute },
+    DhRow { alpha: FRAC_PI_2, a: 0.0, theta: 0.0, d: -L_RCC, kind: JointKind::Prismatic },
+    DhRow { alpha: 0.0, a: 0.0, theta: 0.0, d: L_TOOL, kind: JointKind::Revolute },
+    DhRow { alpha: -FRAC_PI_2, a: 0.0, theta: -FRAC_PI_2, d: 0.0, kind: JointKind::Revolute },
+    DhRow { alpha: -FRAC_PI_2, a: L_PITCH_TO_YAW, theta: -FRAC_PI_2, d: 0.0, kind: JointKind::Revolute },
+    DhRow { alpha: -FRAC_PI_2, a: 0.0, theta: 0.0, d: L_YAW_TO_CONTROL_POINT, kind: JointKind::Fixed },
 ];
 
 #[cfg(test)]
@@ -117,13 +75,7 @@ mod tests {
 
     #[test]
     fn revolute_row_matches_the_textbook_matrix() {
-        let row = DhRow {
-            alpha: 0.3,
-            a: 0.2,
-            theta: 0.1,
-            d: 0.05,
-            kind: JointKind::Revolute,
-        };
+        let row = DhRow { alpha: 0.3, a: 0.2, theta: 0.1, d: 0.05, kind: JointKind::Revolute };
         let q = 0.7;
         let (ca, sa) = (0.3f64.cos(), 0.3f64.sin());
         let (ct, st) = ((0.1f64 + q).cos(), (0.1f64 + q).sin());

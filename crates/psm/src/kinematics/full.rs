@@ -8,9 +8,7 @@
 
 use super::dh::PSM_DH;
 use super::rcm::{outer_angles, shaft_direction};
-use super::{
-    KinematicsError, L_PITCH_TO_YAW, L_RCC, L_TOOL, L_YAW_TO_CONTROL_POINT, LIMIT_SLACK, PsmLimits,
-};
+use super::{KinematicsError, L_PITCH_TO_YAW, L_RCC, L_TOOL, L_YAW_TO_CONTROL_POINT, LIMIT_SLACK, PsmLimits};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 /// The forward kinematics of a candidate IK solution must reproduce the requested pose to
@@ -37,9 +35,7 @@ pub struct Psm {
 
 impl Default for Psm {
     fn default() -> Self {
-        Self {
-            limits: PsmLimits::dvrk_psm(),
-        }
+        Self { limits: PsmLimits::dvrk_psm() }
     }
 }
 
@@ -65,17 +61,13 @@ pub fn fk(q: &[f64; 6]) -> Isometry3<f64> {
 /// points from the RCM to the target.
 pub fn straight_wrist_pose(target: &Point3<f64>) -> Result<Isometry3<f64>, KinematicsError> {
     if !target.coords.iter().all(|c| c.is_finite()) {
-        return Err(KinematicsError::NonFinite {
-            what: "target position",
-        });
+        return Err(KinematicsError::NonFinite { what: "target position" });
     }
     let r = target.coords.norm();
     if r < DEGENERATE_NORM {
         return Err(KinematicsError::Unreachable {
             target: [target.x, target.y, target.z],
-            reason:
-                "the target is the remote centre of motion, where the shaft direction is undefined"
-                    .into(),
+            reason: "the target is the remote centre of motion, where the shaft direction is undefined".into(),
         });
     }
     let (q1, q2) = outer_angles(&target.coords);
@@ -118,54 +110,32 @@ impl Psm {
     /// Every configuration within the limits that reaches `pose`, dVRK configuration first
     /// (empty when none does).
     pub fn ik_all(&self, pose: &Isometry3<f64>) -> Result<Vec<[f64; 6]>, KinematicsError> {
-        Ok(self
-            .candidates(pose)?
-            .into_iter()
-            .filter_map(Result::ok)
-            .collect())
+        Ok(self.candidates(pose)?.into_iter().filter_map(Result::ok).collect())
     }
 
     /// The configuration within the limits that reaches `pose` and is closest to `seed`
     /// (Euclidean in joint space, m and rad mixed as the dVRK does), e.g. the current joints.
-    pub fn ik_near(
-        &self,
-        pose: &Isometry3<f64>,
-        seed: &[f64; 6],
-    ) -> Result<[f64; 6], KinematicsError> {
+    pub fn ik_near(&self, pose: &Isometry3<f64>, seed: &[f64; 6]) -> Result<[f64; 6], KinematicsError> {
         let all = self.ik_all(pose)?;
-        let distance = |q: &[f64; 6]| {
-            q.iter()
-                .zip(seed)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-        };
-        all.into_iter()
-            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
-            .map_or_else(|| self.ik(pose), Ok)
+        let distance = |q: &[f64; 6]| q.iter().zip(seed).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        all.into_iter().min_by(|a, b| distance(a).total_cmp(&distance(b))).map_or_else(|| self.ik(pose), Ok)
     }
 
     /// The farthest the control point gets from the RCM (m): the longest shaft the insertion
     /// limits allow plus the two wrist links (0.2437 m for the dVRK).
     pub fn reach(&self) -> f64 {
         let shaft = |q3: f64| (q3 + WRIST_OFFSET_AT_ZERO_INSERTION).abs();
-        shaft(self.limits.min[2]).max(shaft(self.limits.max[2]))
-            + L_PITCH_TO_YAW
-            + L_YAW_TO_CONTROL_POINT
+        shaft(self.limits.min[2]).max(shaft(self.limits.max[2])) + L_PITCH_TO_YAW + L_YAW_TO_CONTROL_POINT
     }
 
     /// The four geometric configurations for `pose`, in preference order. Two binary choices:
     /// the sign of the wrist-pitch axis (which side of the wrist-yaw joint the pitch centre
     /// lies) and whether the shaft points from the RCM towards the wrist-pitch centre or away.
-    fn candidates(
-        &self,
-        pose: &Isometry3<f64>,
-    ) -> Result<[Result<[f64; 6], KinematicsError>; 4], KinematicsError> {
+    fn candidates(&self, pose: &Isometry3<f64>) -> Result<[Result<[f64; 6], KinematicsError>; 4], KinematicsError> {
         let p7 = pose.translation.vector;
         let r7 = pose.rotation;
         if !p7.iter().chain(r7.coords.iter()).all(|c| c.is_finite()) {
-            return Err(KinematicsError::NonFinite {
-                what: "target pose",
-            });
+            return Err(KinematicsError::NonFinite { what: "target pose" });
         }
         let target = [p7.x, p7.y, p7.z];
         let reach = self.reach();
@@ -188,23 +158,15 @@ impl Psm {
         let normal_norm = normal.norm();
         if normal_norm < DEGENERATE_NORM {
             let reason = "the wrist-yaw axis passes through the remote centre of motion";
-            return Err(KinematicsError::Unreachable {
-                target,
-                reason: reason.into(),
-            });
+            return Err(KinematicsError::Unreachable { target, reason: reason.into() });
         }
         let n = normal / normal_norm;
         // With y5 = z6, x5 = y5 × z5. Prefer the sign that puts the pitch-to-yaw link pointing
         // away from the RCM: the only one with |q5| < π/2 for a wrist centre beyond the RCM.
-        let away = if z6.cross(&n).dot(&p6) >= 0.0 {
-            1.0
-        } else {
-            -1.0
-        };
+        let away = if z6.cross(&n).dot(&p6) >= 0.0 { 1.0 } else { -1.0 };
         let choices = [(away, 1.0), (-away, 1.0), (away, -1.0), (-away, -1.0)];
-        Ok(choices.map(|(pitch_sign, shaft_sign)| {
-            self.candidate(pose, &p6, &z6, &(pitch_sign * n), shaft_sign, target)
-        }))
+        Ok(choices
+            .map(|(pitch_sign, shaft_sign)| self.candidate(pose, &p6, &z6, &(pitch_sign * n), shaft_sign, target)))
     }
 
     fn candidate(
@@ -221,10 +183,7 @@ impl Psm {
         let r = p5.norm();
         if r < DEGENERATE_NORM {
             let reason = "the wrist-pitch centre would sit on the remote centre of motion";
-            return Err(KinematicsError::Unreachable {
-                target,
-                reason: reason.into(),
-            });
+            return Err(KinematicsError::Unreachable { target, reason: reason.into() });
         }
         let (q1, q2) = outer_angles(&(shaft_sign * p5));
         let q3 = shaft_sign * r - WRIST_OFFSET_AT_ZERO_INSERTION;
@@ -308,10 +267,7 @@ mod tests {
         let d = |i: usize, j: usize| (f[i].translation.vector - f[j].translation.vector).norm();
         assert!((d(5, 6) - L_PITCH_TO_YAW).abs() < TOL);
         assert!((d(6, 7) - L_YAW_TO_CONTROL_POINT).abs() < TOL);
-        assert!(
-            d(4, 5) < TOL,
-            "wrist pitch axis passes through the end of the shaft"
-        );
+        assert!(d(4, 5) < TOL, "wrist pitch axis passes through the end of the shaft");
     }
 
     #[test]
@@ -330,10 +286,7 @@ mod tests {
         let pose = straight_wrist_pose(&target).unwrap();
         assert!((pose.translation.vector - target.coords).norm() < TOL);
         let q = Psm::new().ik(&pose).unwrap();
-        assert!(
-            q[3].abs() < 1e-12 && q[4].abs() < 1e-12 && q[5].abs() < 1e-12,
-            "{q:?}"
-        );
+        assert!(q[3].abs() < 1e-12 && q[4].abs() < 1e-12 && q[5].abs() < 1e-12, "{q:?}");
     }
 
     #[test]
@@ -341,24 +294,15 @@ mod tests {
         let psm = Psm::new();
         // 0.5 m below the RCM needs 0.4 m of insertion; the limit is 0.24 m.
         let far = Isometry3::translation(0.0, 0.0, -0.5);
-        assert!(matches!(
-            psm.ik(&far),
-            Err(KinematicsError::Unreachable { .. })
-        ));
+        assert!(matches!(psm.ik(&far), Err(KinematicsError::Unreachable { .. })));
         // 0.2 m below needs only 0.19 m of insertion, but the wrist would have to bend 90°,
         // beyond ±1.396 rad.
         let bent = fk(&[0.0, 0.0, 0.2, 0.0, 0.0, 0.0])
-            * nalgebra::UnitQuaternion::from_axis_angle(
-                &Vector3::y_axis(),
-                std::f64::consts::FRAC_PI_2,
-            );
+            * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
         let err = psm.ik(&bent).unwrap_err();
         assert!(matches!(err, KinematicsError::OutOfLimits { .. }), "{err}");
         let nan = Isometry3::translation(f64::NAN, 0.0, -0.1);
-        assert!(matches!(
-            psm.ik(&nan),
-            Err(KinematicsError::NonFinite { .. })
-        ));
+        assert!(matches!(psm.ik(&nan), Err(KinematicsError::NonFinite { .. })));
     }
 
     #[test]

@@ -19,14 +19,8 @@ pub type PsmLimits = JointLimits<6>;
 pub type ProbeLimits = JointLimits<3>;
 
 /// The names of the six PSM joints, thesis Table 4.1.
-pub const PSM_JOINT_NAMES: [&str; 6] = [
-    "outer yaw",
-    "outer pitch",
-    "insertion",
-    "outer roll",
-    "wrist pitch",
-    "wrist yaw",
-];
+pub const PSM_JOINT_NAMES: [&str; 6] =
+    ["outer yaw", "outer pitch", "insertion", "outer roll", "wrist pitch", "wrist yaw"];
 
 impl JointLimits<6> {
     /// The dVRK PSM's limits: yaw ±1.588, pitch ±0.925, insertion [0, 0.24] m, roll ±3.054,
@@ -58,9 +52,7 @@ impl<const N: usize> JointLimits<N> {
     pub fn check(&self, q: &[f64; N]) -> Result<(), KinematicsError> {
         for (i, &value) in q.iter().enumerate() {
             if !value.is_finite() {
-                return Err(KinematicsError::NonFinite {
-                    what: self.names[i],
-                });
+                return Err(KinematicsError::NonFinite { what: self.names[i] });
             }
             if value < self.min[i] || value > self.max[i] {
                 return Err(self.out_of_limits(i, value));
@@ -76,9 +68,7 @@ impl<const N: usize> JointLimits<N> {
         let mut clamped = *q;
         for i in 0..N {
             if !q[i].is_finite() {
-                return Err(KinematicsError::NonFinite {
-                    what: self.names[i],
-                });
+                return Err(KinematicsError::NonFinite { what: self.names[i] });
             }
             if q[i] < self.min[i] - LIMIT_SLACK || q[i] > self.max[i] + LIMIT_SLACK {
                 return Err(self.out_of_limits(i, q[i]));
@@ -89,12 +79,7 @@ impl<const N: usize> JointLimits<N> {
     }
 
     fn out_of_limits(&self, i: usize, value: f64) -> KinematicsError {
-        KinematicsError::OutOfLimits {
-            joint: self.names[i],
-            value,
-            min: self.min[i],
-            max: self.max[i],
-        }
+        KinematicsError::OutOfLimits { joint: self.names[i], value, min: self.min[i], max: self.max[i] }
     }
 }
 
@@ -114,38 +99,17 @@ mod tests {
     fn limits_name_the_first_offending_joint() {
         let limits = PsmLimits::dvrk_psm();
         let err = limits.check(&[0.0, 0.0, 0.25, 0.0, 2.0, 0.0]).unwrap_err();
-        assert_eq!(
-            err,
-            KinematicsError::OutOfLimits {
-                joint: "insertion",
-                value: 0.25,
-                min: 0.0,
-                max: 0.24
-            }
-        );
-        let err = limits
-            .check(&[0.0, f64::NAN, 0.1, 0.0, 0.0, 0.0])
-            .unwrap_err();
-        assert_eq!(
-            err,
-            KinematicsError::NonFinite {
-                what: "outer pitch"
-            }
-        );
+        assert_eq!(err, KinematicsError::OutOfLimits { joint: "insertion", value: 0.25, min: 0.0, max: 0.24 });
+        let err = limits.check(&[0.0, f64::NAN, 0.1, 0.0, 0.0, 0.0]).unwrap_err();
+        assert_eq!(err, KinematicsError::NonFinite { what: "outer pitch" });
     }
 
     #[test]
     fn round_off_is_clamped_but_real_violations_are_not() {
         let limits = ProbeLimits::probe_psm();
-        let q = limits
-            .clamp_round_off(&[0.0, 0.0, -0.5 * LIMIT_SLACK])
-            .unwrap();
+        let q = limits.clamp_round_off(&[0.0, 0.0, -0.5 * LIMIT_SLACK]).unwrap();
         assert_eq!(q, [0.0, 0.0, 0.0]);
-        assert!(
-            limits
-                .clamp_round_off(&[0.0, 0.0, -2.0 * LIMIT_SLACK])
-                .is_err()
-        );
+        assert!(limits.clamp_round_off(&[0.0, 0.0, -2.0 * LIMIT_SLACK]).is_err());
         assert!(limits.clamp_round_off(&[1.6, 0.0, 0.1]).is_err());
     }
 }

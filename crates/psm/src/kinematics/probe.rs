@@ -22,9 +22,7 @@ pub struct ProbePsm {
 
 impl Default for ProbePsm {
     fn default() -> Self {
-        Self {
-            limits: ProbeLimits::probe_psm(),
-        }
+        Self { limits: ProbeLimits::probe_psm() }
     }
 }
 
@@ -45,13 +43,7 @@ impl ProbePsm {
         [
             PSM_DH[0],
             PSM_DH[1],
-            DhRow {
-                alpha: FRAC_PI_2,
-                a: 0.0,
-                theta: 0.0,
-                d: -L_RCC + L_TOOL_PROBE,
-                kind: JointKind::Prismatic,
-            },
+            DhRow { alpha: FRAC_PI_2, a: 0.0, theta: 0.0, d: -L_RCC + L_TOOL_PROBE, kind: JointKind::Prismatic },
         ]
     }
 
@@ -63,10 +55,7 @@ impl ProbePsm {
     /// The tip frame (Table 4.2's frame 3: z along the shaft, origin at the ball centre) in the
     /// PSM base frame.
     pub fn fk_pose(&self, q: &[f64; 3]) -> Isometry3<f64> {
-        Self::dh_table()
-            .iter()
-            .zip(q)
-            .fold(Isometry3::identity(), |t, (row, &qi)| t * row.transform(qi))
+        Self::dh_table().iter().zip(q).fold(Isometry3::identity(), |t, (row, &qi)| t * row.transform(qi))
     }
 
     /// Joints that put the ball centre at `target` (PSM base frame), thesis eqs. 4.5–4.10.
@@ -78,9 +67,7 @@ impl ProbePsm {
     /// closer than 0.0244 m to the RCM or farther than 0.2644 m) is reported as unreachable.
     pub fn ik(&self, target: &Point3<f64>) -> Result<[f64; 3], KinematicsError> {
         if !target.coords.iter().all(|c| c.is_finite()) {
-            return Err(KinematicsError::NonFinite {
-                what: "probe target position",
-            });
+            return Err(KinematicsError::NonFinite { what: "probe target position" });
         }
         let r = target.coords.norm();
         let (near, far) = self.reach();
@@ -100,10 +87,7 @@ impl ProbePsm {
     /// The closest and farthest distances (m) of the ball centre from the RCM that the
     /// insertion limits allow (0.0244 and 0.2644 m for the dVRK).
     pub fn reach(&self) -> (f64, f64) {
-        let (a, b) = (
-            ball_distance(self.limits.min[2]),
-            ball_distance(self.limits.max[2]),
-        );
+        let (a, b) = (ball_distance(self.limits.min[2]), ball_distance(self.limits.max[2]));
         if a.signum() != b.signum() {
             (0.0, a.abs().max(b.abs()))
         } else {
@@ -147,13 +131,8 @@ mod tests {
     /// round-off is a few ulps of 0.3 m, ~1e-16 m. 1e-14 m bounds it.
     const POSITION_TOL: f64 = 1e-14;
 
-    const SAMPLES: [[f64; 3]; 5] = [
-        [0.0, 0.0, 0.0],
-        [0.3, -0.2, 0.1],
-        [-1.5, 0.9, 0.24],
-        [1.58, -0.92, 0.05],
-        [0.7, 0.4, 0.17],
-    ];
+    const SAMPLES: [[f64; 3]; 5] =
+        [[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [-1.5, 0.9, 0.24], [1.58, -0.92, 0.05], [0.7, 0.4, 0.17]];
 
     #[test]
     fn ball_distance_is_l_tool_new_minus_l_rcc_plus_q3() {
@@ -170,10 +149,7 @@ mod tests {
             let y = -q[1].sin() * l;
             let z = -q[0].cos() * q[1].cos() * l;
             let p = fk(&q);
-            assert!(
-                (p - Point3::new(x, y, z)).norm() < POSITION_TOL,
-                "{q:?}: {p}"
-            );
+            assert!((p - Point3::new(x, y, z)).norm() < POSITION_TOL, "{q:?}: {p}");
         }
     }
 
@@ -183,11 +159,7 @@ mod tests {
         let probe = ProbePsm::new();
         for q in SAMPLES {
             let chain = probe.fk_pose(&q) * Point3::origin();
-            assert!(
-                (chain - fk(&q)).norm() < POSITION_TOL,
-                "{q:?}: {chain} vs {}",
-                fk(&q)
-            );
+            assert!((chain - fk(&q)).norm() < POSITION_TOL, "{q:?}: {chain} vs {}", fk(&q));
         }
     }
 
@@ -195,11 +167,7 @@ mod tests {
     fn ik_matches_equations_4_5_to_4_10_below_the_rcm() {
         // Eq. 4.8 holds as written only where Z < 0; every target here is below the RCM.
         let probe = ProbePsm::new();
-        for p in [
-            Point3::new(0.01, 0.02, -0.1),
-            Point3::new(-0.05, -0.03, -0.2),
-            Point3::<f64>::new(0.0, 0.0, -0.05),
-        ] {
+        for p in [Point3::new(0.01, 0.02, -0.1), Point3::new(-0.05, -0.03, -0.2), Point3::<f64>::new(0.0, 0.0, -0.05)] {
             let r = (p.x * p.x + p.y * p.y + p.z * p.z).sqrt(); // eq. 4.5
             let q1 = (p.x / (p.x * p.x + p.z * p.z).sqrt()).asin(); // eq. 4.8
             let q2 = -(p.y / r).asin(); // eq. 4.9
@@ -207,11 +175,7 @@ mod tests {
             let q = probe.ik(&p).unwrap();
             // asin and atan2 of the same ratios agree to a few ulps of 1 rad; q3 is one sum.
             for (got, want) in q.iter().zip([q1, q2, q3]) {
-                assert!(
-                    (got - want).abs() < 1e-14,
-                    "{p}: {q:?} vs {:?}",
-                    [q1, q2, q3]
-                );
+                assert!((got - want).abs() < 1e-14, "{p}: {q:?} vs {:?}", [q1, q2, q3]);
             }
         }
     }
@@ -227,30 +191,14 @@ mod tests {
         let probe = ProbePsm::new();
         // Inside the 0.0244 m sphere around the RCM (insertion would be negative) and beyond
         // full insertion, 0.2644 m.
-        for p in [
-            Point3::new(0.0, 0.0, -0.01),
-            Point3::new(0.0, 0.0, -0.3),
-            Point3::new(1e300, 1e300, 0.0),
-        ] {
+        for p in [Point3::new(0.0, 0.0, -0.01), Point3::new(0.0, 0.0, -0.3), Point3::new(1e300, 1e300, 0.0)] {
             let err = probe.ik(&p).unwrap_err();
             assert!(matches!(err, KinematicsError::Unreachable { .. }), "{err}");
         }
         // Straight sideways needs |q2| = π/2 > 0.925.
         let err = probe.ik(&Point3::new(0.0, 0.1, 0.0)).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                KinematicsError::OutOfLimits {
-                    joint: "outer pitch",
-                    ..
-                }
-            ),
-            "{err}"
-        );
-        assert!(matches!(
-            probe.ik(&Point3::origin()),
-            Err(KinematicsError::Unreachable { .. })
-        ));
+        assert!(matches!(err, KinematicsError::OutOfLimits { joint: "outer pitch", .. }), "{err}");
+        assert!(matches!(probe.ik(&Point3::origin()), Err(KinematicsError::Unreachable { .. })));
         let err = probe.ik(&Point3::new(f64::NAN, 0.0, -0.1)).unwrap_err();
         assert!(matches!(err, KinematicsError::NonFinite { .. }));
     }

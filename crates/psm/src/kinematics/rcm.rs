@@ -35,10 +35,7 @@ mod tests {
         for &(q1, q2) in &[(0.0, 0.0), (0.3, -0.2), (-1.5, 0.9), (1.58, -0.92)] {
             let (a, b) = outer_angles(&(0.2 * shaft_direction(q1, q2)));
             // atan2 of exactly rounded sines/cosines: error a few ulps of 1 rad.
-            assert!(
-                (a - q1).abs() < 1e-14 && (b - q2).abs() < 1e-14,
-                "{q1} {q2} -> {a} {b}"
-            );
+            assert!((a - q1).abs() < 1e-14 && (b - q2).abs() < 1e-14, "{q1} {q2} -> {a} {b}");
         }
     }
 }

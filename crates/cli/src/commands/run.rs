@@ -1,0 +1,89 @@
+//! `probesim run`: simulate a scene for a while and print a summary.
+
+use crate::error::CliError;
+use indicatif::{ProgressBar, ProgressStyle};
+use sim_core::scenes;
+use std::time::Instant;
+
+/// Arguments of `probesim run`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  probesim run                     # built-in 9x9x5 thesis sponge, probe pressing at 2 N\n  \
+probesim run --scene cloth --duration 5")]
+pub struct RunArgs {
+    /// Simulated time (s).
+    #[arg(long, default_value_t = 2.0)]
+    duration: f64,
+    /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse (5x5x3), sponge-fine (13x13x7), cloth, rigid.
+    #[arg(long, default_value = "sponge")]
+    scene: String,
+}
+
+/// Runs `probesim run`, printing one JSON summary on stdout.
+pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError> {
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 1e5) {
+        return Err(CliError::Usage(format!("--duration must be in (0, 1e5] s, got {}", args.duration)));
+    }
+    let scene = match args.scene.as_str() {
+        "sponge" => scenes::default_sponge(),
+        "sponge-coarse" => scenes::sponge_lattice([5, 5, 3]),
+        "sponge-fine" => scenes::sponge_lattice([13, 13, 7]),
+        "cloth" => scenes::cloth(30),
+        "rigid" => scenes::rigid_only(),
+        other => {
+            return Err(CliError::Usage(format!(
+                "unknown scene `{other}` (choose sponge, sponge-coarse, sponge-fine, cloth, rigid)"
+            )));
+        }
+    }
+    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let model = &scene.model;
+    let mut state = scene.initial_state();
+    let steps = (args.duration / model.dt()).round() as u64;
+    let bar = ProgressBar::new(steps).with_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} steps ({eta})").expect("valid template"),
+    );
+    bar.set_message(scene.name.clone());
+    let start = Instant::now();
+    let (mut force_sum, mut force_n, mut force_max) = (0.0, 0usize, 0.0f64);
+    for k in 0..steps {
+        sim_core::step(model, &mut state).map_err(|e| CliError::Runtime(e.to_string()))?;
+        if let Some(p) = scene.probe {
+            let f = state.contact_force(p).z;
+            force_max = force_max.max(f);
+            // Average over the last half of the run: after the approach transient.
+            if k >= steps / 2 {
+                force_sum += f;
+                force_n += 1;
+            }
+        }
+        if k % 256 == 0 {
+            bar.set_position(k);
+        }
+    }
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let soft = scene.soft.map(|id| {
+        let s = state.soft_body(id);
+        let m = &model.soft_bodies[id.0];
+        serde_json::json!({
+            "kinetic_energy_j": s.kinetic_energy(m),
+            "center_of_mass": s.center_of_mass(m).to_array(),
+        })
+    });
+    let summary = serde_json::json!({
+        "scene": scene.name,
+        "simulated_s": steps as f64 * model.dt(),
+        "steps": steps,
+        "wall_s": wall,
+        "realtime_factor": steps as f64 * model.dt() / wall,
+        "nodes": model.num_nodes(),
+        "links": model.num_links(),
+        "probe_press_n": scene.press_force,
+        "probe_contact_force_mean_n": if force_n > 0 { Some(force_sum / force_n as f64) } else { None },
+        "probe_contact_force_max_n": scene.probe.map(|_| force_max),
+        "soft_body": soft,
+        "state_hash": format!("{:016x}", state.hash()),
+    });
+    writeln!(out, "{}", serde_json::to_string_pretty(&summary).map_err(|e| CliError::Runtime(e.to_string()))?)?;
+    Ok(())
+}
