@@ -1,0 +1,179 @@
+//! Soft-body blocks and their Bullet `config`.
+
+use super::block::{FileContext, mesh_ref, read_head, resolve_mesh_path};
+use super::error::{SceneError, SceneErrorKind};
+use super::types::{DEFAULT_COLLISION_MARGIN, FixedNode, SoftBodyConfig, SoftBodyDesc};
+use super::values::{MapRef, Reader, count, flag, non_negative, num, positive, unit};
+use super::yaml::Entry;
+
+const KNOWN: &[&str] = &[
+    "name",
+    "mesh",
+    "mass",
+    "scale",
+    "location",
+    "inertial offset",
+    "collision margin",
+    "config",
+    "namespace",
+    "high resolution path",
+    "low resolution path",
+    "randomize constraints",
+];
+
+const IGNORED: &[&str] = &[
+    "color",
+    "color components",
+    "color rgba",
+    "color raw",
+    "linear gain",
+    "angular gain",
+    "publish joint names",
+    "publish joint positions",
+    "publish children names",
+    "shaders",
+    "passive",
+];
+
+const CONFIG_KNOWN: &[&str] = &[
+    "kLST",
+    "kAST",
+    "kVST",
+    "kDP",
+    "kDF",
+    "kMT",
+    "kCHR",
+    "kKHR",
+    "kSHR",
+    "kAHR",
+    "kVCF",
+    "kPR",
+    "kVC",
+    "piterations",
+    "viterations",
+    "diterations",
+    "citerations",
+    "clusters",
+    "flags",
+    "bending constraint",
+    "fixed nodes",
+    "randomize constraints",
+];
+
+/// Bullet parameters AMBF passes through that our solver has no counterpart for (aerodynamics,
+/// cluster-collision tuning, time scale).
+const CONFIG_IGNORED: &[&str] = &[
+    "kDG",
+    "kLF",
+    "kSRHR_CL",
+    "kSKHR_CL",
+    "kSSHR_CL",
+    "kSR_SPLT_CL",
+    "kSK_SPLT_CL",
+    "kSS_SPLT_CL",
+    "maxvolume",
+    "timescale",
+    "collisions",
+];
+
+/// Parses the soft-body block `entry`.
+pub(crate) fn parse_soft_body(
+    r: &mut Reader,
+    ctx: &FileContext,
+    entry: &Entry,
+) -> Result<SoftBodyDesc, SceneError> {
+    let map = r.map(entry, &entry.key)?;
+    r.scan_keys(&map, KNOWN, IGNORED);
+    let head = read_head(r, ctx, &map)?;
+    let mesh_entry = r.require(&map, "mesh")?;
+    let mesh = mesh_ref(r, ctx, mesh_entry, &map.child("mesh"), head.low_res.as_deref())?
+        .ok_or_else(|| {
+            r.error(
+                SceneErrorKind::InvalidValue,
+                mesh_entry.value.pos,
+                &map.child("mesh"),
+                "a soft body needs a non-empty `mesh`",
+            )
+        })?;
+    let visual_mesh_path =
+        resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &mesh.file_name);
+    let mass_entry = r.require(&map, "mass")?;
+    let mass = non_negative(r, mass_entry, &map.child("mass"))?;
+    let mut config = match map.get("config") {
+        Some(e) => {
+            let cm = r.map(e, &map.child("config"))?;
+            read_config(r, &cm)?
+        }
+        None => SoftBodyConfig::default(),
+    };
+    if let Some(v) = r.opt(&map, "randomize constraints", flag)? {
+        config.randomize_constraints |= v;
+    }
+    Ok(SoftBodyDesc {
+        block: entry.key.clone(),
+        name: head.name,
+        namespace: head.namespace,
+        location: r.loc(entry.key_pos),
+        mesh,
+        visual_mesh_path,
+        mass,
+        scale: r.opt(&map, "scale", positive)?.unwrap_or(1.0),
+        pose: r
+            .opt(&map, "location", |r, e, p| r.pose(e, p))?
+            .unwrap_or_default(),
+        inertial_offset: r.opt(&map, "inertial offset", |r, e, p| r.pose(e, p))?,
+        collision_margin: r
+            .opt(&map, "collision margin", non_negative)?
+            .unwrap_or(DEFAULT_COLLISION_MARGIN),
+        config,
+    })
+}
+
+/// Reads `config`; ranges follow the thesis' Table C.2, except kDF, which Bullet does not clamp
+/// and the thesis' own files set to 10.
+fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneError> {
+    r.scan_keys(cm, CONFIG_KNOWN, CONFIG_IGNORED);
+    let d = SoftBodyConfig::default();
+    let fixed_nodes = match cm.get("fixed nodes") {
+        None => Vec::new(),
+        Some(e) => {
+            let path = cm.child("fixed nodes");
+            let items = r.seq(&e.value, &path)?;
+            let mut nodes = Vec::with_capacity(items.len());
+            for (i, item) in items.iter().enumerate() {
+                let key_path = format!("{path}[{i}]");
+                let index = r.count(item, &key_path)?;
+                nodes.push(FixedNode {
+                    index: index as usize,
+                    location: r.loc(item.pos),
+                    key_path,
+                });
+            }
+            nodes
+        }
+    };
+    Ok(SoftBodyConfig {
+        k_lst: r.opt(cm, "kLST", unit)?.unwrap_or(d.k_lst),
+        k_ast: r.opt(cm, "kAST", unit)?.unwrap_or(d.k_ast),
+        k_vst: r.opt(cm, "kVST", unit)?.unwrap_or(d.k_vst),
+        k_dp: r.opt(cm, "kDP", unit)?.unwrap_or(d.k_dp),
+        k_df: r.opt(cm, "kDF", non_negative)?.unwrap_or(d.k_df),
+        k_mt: r.opt(cm, "kMT", unit)?.unwrap_or(d.k_mt),
+        k_chr: r.opt(cm, "kCHR", unit)?.unwrap_or(d.k_chr),
+        k_khr: r.opt(cm, "kKHR", unit)?.unwrap_or(d.k_khr),
+        k_shr: r.opt(cm, "kSHR", unit)?.unwrap_or(d.k_shr),
+        k_ahr: r.opt(cm, "kAHR", unit)?.unwrap_or(d.k_ahr),
+        k_vcf: r.opt(cm, "kVCF", non_negative)?.unwrap_or(d.k_vcf),
+        k_pr: r.opt(cm, "kPR", num)?.unwrap_or(d.k_pr),
+        k_vc: r.opt(cm, "kVC", non_negative)?.unwrap_or(d.k_vc),
+        piterations: r.opt(cm, "piterations", count)?.unwrap_or(d.piterations),
+        viterations: r.opt(cm, "viterations", count)?.unwrap_or(d.viterations),
+        diterations: r.opt(cm, "diterations", count)?.unwrap_or(d.diterations),
+        citerations: r.opt(cm, "citerations", count)?.unwrap_or(d.citerations),
+        clusters: r.opt(cm, "clusters", count)?.unwrap_or(d.clusters),
+        flags: r.opt(cm, "flags", count)?,
+        bending_constraint: r.opt(cm, "bending constraint", count)?,
+        fixed_nodes,
+        randomize_constraints: r.opt(cm, "randomize constraints", flag)?.unwrap_or(false),
+    })
+}
