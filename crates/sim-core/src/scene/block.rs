@@ -65,8 +65,12 @@ pub(crate) fn read_head(
     let namespace = r
         .opt(map, "namespace", text)?
         .map_or_else(|| ctx.namespace.clone(), |ns| normalize_namespace(&ns));
-    let high_res = r.opt(map, "high resolution path", text)?.or(ctx.high_res.clone());
-    let low_res = r.opt(map, "low resolution path", text)?.or(ctx.low_res.clone());
+    let high_res = r
+        .opt(map, "high resolution path", text)?
+        .or(ctx.high_res.clone());
+    let low_res = r
+        .opt(map, "low resolution path", text)?
+        .or(ctx.low_res.clone());
     Ok(BlockHead {
         name,
         namespace,

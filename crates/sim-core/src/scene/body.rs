@@ -1,8 +1,8 @@
 //! Rigid-body blocks.
 
 use super::block::{FileContext, mesh_ref, read_head};
-use super::error::SceneErrorKind;
 use super::error::SceneError;
+use super::error::SceneErrorKind;
 use super::types::{
     BodyDesc, CollisionGeometry, DEFAULT_COLLISION_MARGIN, DEFAULT_DAMPING, DEFAULT_FRICTION,
     DEFAULT_RESTITUTION, DampingDesc, FrictionDesc, ShapeAxis, ShapeDesc,
@@ -88,7 +88,13 @@ pub(crate) fn parse_body(
         })
     } else {
         let collision_mesh = match map.get("collision mesh") {
-            Some(e) => mesh_ref(r, ctx, e, &map.child("collision mesh"), head.low_res.as_deref())?,
+            Some(e) => mesh_ref(
+                r,
+                ctx,
+                e,
+                &map.child("collision mesh"),
+                head.low_res.as_deref(),
+            )?,
             None => None,
         };
         match (collision_mesh, map.get("mesh")) {
@@ -144,8 +150,12 @@ pub(crate) fn parse_body(
             r.scan_keys(&dm, &["linear", "angular"], &[]);
             // Bullet clamps per-body damping to [0, 1]; a value outside is a mistake.
             DampingDesc {
-                linear: r.opt(&dm, "linear", unit)?.unwrap_or(DEFAULT_DAMPING.linear),
-                angular: r.opt(&dm, "angular", unit)?.unwrap_or(DEFAULT_DAMPING.angular),
+                linear: r
+                    .opt(&dm, "linear", unit)?
+                    .unwrap_or(DEFAULT_DAMPING.linear),
+                angular: r
+                    .opt(&dm, "angular", unit)?
+                    .unwrap_or(DEFAULT_DAMPING.angular),
             }
         }
     };
@@ -204,7 +214,10 @@ fn read_shape(
             SceneErrorKind::MissingKey,
             shape_entry.key_pos,
             &block.child(geometry_key),
-            format!("`{}: {kind}` needs a `{geometry_key}` mapping", shape_entry.key),
+            format!(
+                "`{}: {kind}` needs a `{geometry_key}` mapping",
+                shape_entry.key
+            ),
         )
     })?;
     let g = r.map(geometry_entry, &block.child(geometry_key))?;
@@ -261,7 +274,10 @@ fn read_shape(
                     SceneErrorKind::InvalidValue,
                     geometry_entry.key_pos,
                     &g.child("height"),
-                    format!("capsule height {height} is below its diameter {}", 2.0 * radius),
+                    format!(
+                        "capsule height {height} is below its diameter {}",
+                        2.0 * radius
+                    ),
                 ));
             }
             ShapeDesc::Capsule {
@@ -299,7 +315,9 @@ fn read_shape(
             SceneErrorKind::InvalidValue,
             shape_entry.value.pos,
             &shape_path,
-            format!("shape `{kind}` not understood: use box, sphere, cylinder, capsule, cone or plane"),
+            format!(
+                "shape `{kind}` not understood: use box, sphere, cylinder, capsule, cone or plane"
+            ),
         ));
     };
     Ok(shape)

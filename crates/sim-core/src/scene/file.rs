@@ -99,16 +99,19 @@ pub fn parse_adf_str(text: &str, path: &Path) -> Result<AdfFile, SceneError> {
     };
     let by_key: HashMap<&str, &Entry> = entries.iter().map(|e| (e.key.as_str(), e)).collect();
     let find = |r: &Reader, list: &str, i: usize, block: &BlockRef| {
-        by_key.get(block.key.as_str()).copied().ok_or_else(|| SceneError {
-            kind: SceneErrorKind::MissingKey,
-            location: Some(block.location.clone()),
-            key_path: Some(format!("{list}[{i}]")),
-            message: format!(
-                "`{list}` names block `{}`, but {} has no such top-level key",
-                block.key,
-                r.file.display()
-            ),
-        })
+        by_key
+            .get(block.key.as_str())
+            .copied()
+            .ok_or_else(|| SceneError {
+                kind: SceneErrorKind::MissingKey,
+                location: Some(block.location.clone()),
+                key_path: Some(format!("{list}[{i}]")),
+                message: format!(
+                    "`{list}` names block `{}`, but {} has no such top-level key",
+                    block.key,
+                    r.file.display()
+                ),
+            })
     };
     let mut bodies = Vec::with_capacity(header.body_blocks.len());
     for (i, block) in header.body_blocks.iter().enumerate() {
@@ -179,9 +182,10 @@ fn read_header(r: &mut Reader, top: &MapRef<'_>) -> Result<AdfHeader, SceneError
         joint_blocks,
         high_resolution_path: r.opt(top, "high resolution path", text)?,
         low_resolution_path: r.opt(top, "low resolution path", text)?,
-        namespace: r
-            .opt(top, "namespace", text)?
-            .map_or_else(|| DEFAULT_NAMESPACE.to_string(), |ns| normalize_namespace(&ns)),
+        namespace: r.opt(top, "namespace", text)?.map_or_else(
+            || DEFAULT_NAMESPACE.to_string(),
+            |ns| normalize_namespace(&ns),
+        ),
         ignore_inter_collision: r.opt(top, "ignore inter-collision", flag)?.unwrap_or(false),
         gravity: r.opt(top, "gravity", |r, e, p| r.xyz(e, p))?,
     })

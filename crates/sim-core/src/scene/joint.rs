@@ -98,8 +98,7 @@ pub(crate) fn parse_joint(
         },
     };
     let offset = exclusive_pair(r, &map, "offset", "joint offset", num)?.unwrap_or(0.0);
-    let damping =
-        exclusive_pair(r, &map, "damping", "joint damping", non_negative)?.unwrap_or(0.0);
+    let damping = exclusive_pair(r, &map, "damping", "joint damping", non_negative)?.unwrap_or(0.0);
     let limits = r.opt(&map, "joint limits", read_limits)?;
     let controller = r.opt(&map, "controller", |r, e, p| {
         let cm = r.map(e, p)?;
@@ -175,16 +174,16 @@ fn read_limits(r: &mut Reader, e: &Entry, path: &str) -> Result<JointLimits, Sce
         low: r.opt(&lm, "low", num)?,
         high: r.opt(&lm, "high", num)?,
     };
-    if let (Some(low), Some(high)) = (limits.low, limits.high) {
-        if low > high {
-            let pos = lm.get("high").map_or(e.key_pos, |h| h.value.pos);
-            return Err(r.error(
-                SceneErrorKind::InvalidValue,
-                pos,
-                &lm.child("high"),
-                format!("joint limit high {high} is below low {low}"),
-            ));
-        }
+    if let (Some(low), Some(high)) = (limits.low, limits.high)
+        && low > high
+    {
+        let pos = lm.get("high").map_or(e.key_pos, |h| h.value.pos);
+        return Err(r.error(
+            SceneErrorKind::InvalidValue,
+            pos,
+            &lm.child("high"),
+            format!("joint limit high {high} is below low {low}"),
+        ));
     }
     Ok(limits)
 }

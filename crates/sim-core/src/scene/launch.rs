@@ -56,7 +56,10 @@ fn check_unique_names(files: &[AdfFile]) -> Result<(), SceneError> {
     let mut names: HashMap<(String, String), SourceLocation> = HashMap::new();
     let mut blocks: HashMap<(String, String), SourceLocation> = HashMap::new();
     let bodies = files.iter().flat_map(|f| {
-        let rigid = f.bodies.iter().map(|b| (&b.block, &b.name, &b.namespace, &b.location));
+        let rigid = f
+            .bodies
+            .iter()
+            .map(|b| (&b.block, &b.name, &b.namespace, &b.location));
         let soft = f
             .soft_bodies
             .iter()
@@ -67,12 +70,26 @@ fn check_unique_names(files: &[AdfFile]) -> Result<(), SceneError> {
         let key = (namespace.clone(), compact(name));
         if let Some(first) = names.get(&key) {
             let path = format!("{block}.name");
-            return Err(duplicate("body name", name, namespace, first, location, path));
+            return Err(duplicate(
+                "body name",
+                name,
+                namespace,
+                first,
+                location,
+                path,
+            ));
         }
         names.insert(key, location.clone());
         let key = (namespace.clone(), block.clone());
         if let Some(first) = blocks.get(&key) {
-            return Err(duplicate("body block", block, namespace, first, location, block.clone()));
+            return Err(duplicate(
+                "body block",
+                block,
+                namespace,
+                first,
+                location,
+                block.clone(),
+            ));
         }
         blocks.insert(key, location.clone());
     }
@@ -96,9 +113,11 @@ fn check_unique_names(files: &[AdfFile]) -> Result<(), SceneError> {
 }
 
 /// Where a joint's `parent`/`child` string may point, in order of precedence:
-/// 1. a body block key (`BODY x`) of the same file, 2. a body `name` of the same file,
-/// 3. a namespaced block key or name (`/ambf/env/psm/BODY x`), given as is or prefixed with the
-/// joint's namespace, 4. a block key or name of any other file of the launch, if unique.
+/// 1. a body block key (`BODY x`) of the same file;
+/// 2. a body `name` of the same file;
+/// 3. a namespaced block key or name (`/ambf/env/psm/BODY x`), given as is or prefixed with
+///    the joint's namespace;
+/// 4. a block key or name of any other file of the launch, if unique.
 struct BodyIndex {
     per_file: Vec<HashMap<String, usize>>,
     qualified: HashMap<String, Vec<BodyId>>,
@@ -231,9 +250,14 @@ fn resolve_joints(files: &mut [AdfFile]) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// Edges parent → child, each labelled with its joint `(file, joint)`.
-fn edges(files: &[AdfFile]) -> HashMap<BodyId, Vec<(BodyId, (usize, usize))>> {
-    let mut out: HashMap<BodyId, Vec<(BodyId, (usize, usize))>> = HashMap::new();
+/// A joint as `(file index, joint index)`.
+type JointId = (usize, usize);
+
+/// Edges parent → child, each labelled with its joint.
+type JointGraph = HashMap<BodyId, Vec<(BodyId, JointId)>>;
+
+fn edges(files: &[AdfFile]) -> JointGraph {
+    let mut out = JointGraph::new();
     for (fi, file) in files.iter().enumerate() {
         for (ji, joint) in file.joints.iter().enumerate() {
             if let (Some(p), Some(c)) = (joint.parent_body, joint.child_body) {
@@ -319,9 +343,9 @@ fn classify_loops(files: &mut [AdfFile]) {
     }
     let mut parent: Vec<usize> = (0..total).collect();
     for marked_pass in [false, true] {
-        for fi in 0..files.len() {
-            for ji in 0..files[fi].joints.len() {
-                let joint = &files[fi].joints[ji];
+        for file in files.iter_mut() {
+            for ji in 0..file.joints.len() {
+                let joint = &file.joints[ji];
                 let marked = joint.redundant || joint.joint_type == JointType::PointToPoint;
                 if marked != marked_pass {
                     continue;
@@ -332,9 +356,9 @@ fn classify_loops(files: &mut [AdfFile]) {
                 let a = find(&mut parent, offsets[p.file] + p.body);
                 let b = find(&mut parent, offsets[c.file] + c.body);
                 if a == b {
-                    files[fi].joints[ji].closes_loop = true;
+                    file.joints[ji].closes_loop = true;
                     if !marked {
-                        let joint = &files[fi].joints[ji];
+                        let joint = &file.joints[ji];
                         let warning = AdfWarning {
                             kind: AdfWarningKind::UnmarkedLoop,
                             location: joint.location.clone(),
@@ -345,7 +369,7 @@ fn classify_loops(files: &mut [AdfFile]) {
                                 joint.name
                             ),
                         };
-                        files[fi].warnings.push(warning);
+                        file.warnings.push(warning);
                     }
                 } else {
                     parent[a] = b;

@@ -86,15 +86,21 @@ pub(crate) fn parse_soft_body(
     r.scan_keys(&map, KNOWN, IGNORED);
     let head = read_head(r, ctx, &map)?;
     let mesh_entry = r.require(&map, "mesh")?;
-    let mesh = mesh_ref(r, ctx, mesh_entry, &map.child("mesh"), head.low_res.as_deref())?
-        .ok_or_else(|| {
-            r.error(
-                SceneErrorKind::InvalidValue,
-                mesh_entry.value.pos,
-                &map.child("mesh"),
-                "a soft body needs a non-empty `mesh`",
-            )
-        })?;
+    let mesh = mesh_ref(
+        r,
+        ctx,
+        mesh_entry,
+        &map.child("mesh"),
+        head.low_res.as_deref(),
+    )?
+    .ok_or_else(|| {
+        r.error(
+            SceneErrorKind::InvalidValue,
+            mesh_entry.value.pos,
+            &map.child("mesh"),
+            "a soft body needs a non-empty `mesh`",
+        )
+    })?;
     let visual_mesh_path =
         resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &mesh.file_name);
     let mass_entry = r.require(&map, "mass")?;

@@ -154,11 +154,7 @@ impl Reader {
     }
 
     /// The value of a required key, or a MissingKey error at the owning key.
-    pub(crate) fn require<'n>(
-        &self,
-        map: &MapRef<'n>,
-        key: &str,
-    ) -> Result<&'n Entry, SceneError> {
+    pub(crate) fn require<'n>(&self, map: &MapRef<'n>, key: &str) -> Result<&'n Entry, SceneError> {
         map.get(key).ok_or_else(|| {
             self.error(
                 SceneErrorKind::MissingKey,
@@ -249,8 +245,8 @@ impl Reader {
             match text.trim() {
                 "true" | "True" | "TRUE" | "yes" | "Yes" | "YES" | "on" | "On" | "ON" | "y"
                 | "Y" => return Ok(true),
-                "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF"
-                | "n" | "N" => return Ok(false),
+                "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF" | "n"
+                | "N" => return Ok(false),
                 _ => {}
             }
         }

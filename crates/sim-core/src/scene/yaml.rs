@@ -48,7 +48,10 @@ pub(crate) enum Value {
     /// `~`, `null`, or nothing at all after a key.
     Null,
     /// Any scalar, with its text; `quoted` is true for quoted and block scalars.
-    Scalar { text: String, quoted: bool },
+    Scalar {
+        text: String,
+        quoted: bool,
+    },
     Seq(Vec<Node>),
     Map(Vec<Entry>),
 }
@@ -130,7 +133,9 @@ pub(crate) fn parse_document(text: &str, file: &Path) -> Result<Document, SceneE
                     extra_document = Some(pos);
                 }
             }
-            Event::Scalar(text, style, anchor, _tag) => builder.scalar(&text, style, anchor, pos)?,
+            Event::Scalar(text, style, anchor, _tag) => {
+                builder.scalar(&text, style, anchor, pos)?
+            }
             Event::SequenceStart(anchor, _) => {
                 builder.open(pos)?;
                 builder.stack.push(Frame::Seq {
@@ -240,7 +245,11 @@ impl Builder<'_> {
 
     fn alias(&mut self, id: usize, pos: Pos) -> Result<(), SceneError> {
         let node = self.anchors.get(&id).cloned().ok_or_else(|| {
-            self.error(SceneErrorKind::Syntax, pos, "alias of an unknown anchor".into())
+            self.error(
+                SceneErrorKind::Syntax,
+                pos,
+                "alias of an unknown anchor".into(),
+            )
         })?;
         self.charge(node.size, pos)?;
         if let Some(Frame::Map {
@@ -383,8 +392,13 @@ mod tests {
 
     #[test]
     fn deep_nesting_is_refused() {
-        let text = "[".repeat(10_000);
-        let err = parse(&text).err().unwrap();
-        assert_eq!(err.kind, SceneErrorKind::TooLarge);
+        let indented: String = (0..100).map(|i| format!("{}a:\n", " ".repeat(i))).collect();
+        for text in ["[".repeat(100), "- ".repeat(100), indented] {
+            let err = parse(&text).err().unwrap();
+            assert_eq!(err.kind, SceneErrorKind::TooLarge, "{text:.10}");
+        }
+        // Past 255 flow levels the scanner itself refuses, still with a location.
+        let err = parse(&"[".repeat(10_000)).err().unwrap();
+        assert!(err.location.is_some());
     }
 }

@@ -1,0 +1,7 @@
+# expect: InvalidValue 5:9
+bodies: [BODY a]
+BODY a:
+  name: a
+  mass: -2.0
+  shape: box
+  geometry: {x: 0.1, y: 0.1, z: 0.1}

@@ -1,0 +1,2 @@
+# expect: MissingKey 1:1
+# A file with comments and nothing else holds no YAML document.

@@ -1,0 +1,4 @@
+# expect: Syntax 4
+bodies: [BODY a]
+BODY a:
+	name: a

@@ -1,0 +1,3 @@
+# expect: WrongType 2:1
+- bodies
+- joints
