@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use sim_core::scene::{
-    AdfFile, AdfWarningKind, CollisionGeometry, JointType, MAX_ADF_BYTES, SceneError,
-    SceneErrorKind, check_meshes, parse_adf_file, parse_adf_str, parse_launch, validate_launch,
+    AdfFile, AdfWarningKind, CollisionGeometry, JointType, MAX_ADF_BYTES, SceneError, SceneErrorKind, check_meshes,
+    parse_adf_file, parse_adf_str, parse_launch, validate_launch,
 };
 
 fn descriptions() -> PathBuf {
@@ -26,24 +26,15 @@ const PSM_FILES: [&str; 5] = [
     "PSM_sponge_soft.yaml",
     "PSM_cloth_default.yaml",
 ];
-const OBJECT_FILES: [&str; 5] = [
-    "cyl.yaml",
-    "sponge_default.yaml",
-    "sponge_moreV.yaml",
-    "sponge_soft.yaml",
-    "cloth_default.yaml",
-];
+const OBJECT_FILES: [&str; 5] =
+    ["cyl.yaml", "sponge_default.yaml", "sponge_moreV.yaml", "sponge_soft.yaml", "cloth_default.yaml"];
 
 fn psm(name: &str) -> PathBuf {
-    descriptions()
-        .join("multi-bodies/PSM_CONFIGS_EXP")
-        .join(name)
+    descriptions().join("multi-bodies/PSM_CONFIGS_EXP").join(name)
 }
 
 fn object(name: &str) -> PathBuf {
-    descriptions()
-        .join("multi-bodies/BODIES_EXPERIMENTS")
-        .join(name)
+    descriptions().join("multi-bodies/BODIES_EXPERIMENTS").join(name)
 }
 
 fn world() -> PathBuf {
@@ -86,20 +77,11 @@ fn psm_file_content_is_read_as_written() {
     // The header lists 9 bodies and 11 joints; 4 tool links are defined but not listed.
     assert_eq!(file.bodies.len(), 9);
     assert_eq!(file.joints.len(), 11);
-    let unlisted: Vec<&str> = file
-        .warnings
-        .iter()
-        .filter(|w| w.kind == AdfWarningKind::UnlistedBlock)
-        .map(|w| w.key_path.as_str())
-        .collect();
+    let unlisted: Vec<&str> =
+        file.warnings.iter().filter(|w| w.kind == AdfWarningKind::UnlistedBlock).map(|w| w.key_path.as_str()).collect();
     assert_eq!(
         unlisted,
-        [
-            "BODY tool pitch link",
-            "BODY tool yaw link",
-            "BODY tool gripper1 link",
-            "BODY tool gripper2 link"
-        ]
+        ["BODY tool pitch link", "BODY tool yaw link", "BODY tool gripper1 link", "BODY tool gripper2 link"]
     );
     assert_eq!(file.header.namespace, "/ambf/env/psm/");
     assert!(file.header.ignore_inter_collision);
@@ -117,17 +99,11 @@ fn psm_file_content_is_read_as_written() {
     assert_eq!(base.damping.linear, 0.9);
     assert_eq!(base.friction.rolling_friction, 0.01);
     assert_eq!(base.collision_groups, [0]);
-    let Some(CollisionGeometry::Mesh(mesh)) = &base.collision else {
-        panic!("base link collides with its mesh")
-    };
+    let Some(CollisionGeometry::Mesh(mesh)) = &base.collision else { panic!("base link collides with its mesh") };
     assert!(mesh.path.ends_with("psm_modified/low_res/base link.STL"));
     assert!(mesh.path.is_file());
 
-    let tip = file
-        .bodies
-        .iter()
-        .find(|b| b.name == "tool roll link")
-        .unwrap();
+    let tip = file.bodies.iter().find(|b| b.name == "tool roll link").unwrap();
     assert_eq!(tip.mass, 0.001);
     assert_eq!(tip.friction.static_friction, 0.0);
 
@@ -176,10 +152,7 @@ fn soft_body_files_carry_their_config() {
     let (line, column) = position_of(&text, "50]");
     let loc = err.location.unwrap();
     assert_eq!((loc.line, loc.column), (line, column));
-    assert_eq!(
-        err.key_path.as_deref(),
-        Some("BODY aim-cloth.config.fixed nodes[3]")
-    );
+    assert_eq!(err.key_path.as_deref(), Some("BODY aim-cloth.config.fixed nodes[3]"));
 
     let sponge = parse_adf_file(&object("sponge_default.yaml")).unwrap();
     let cheese = &sponge.soft_bodies[0];
@@ -193,22 +166,11 @@ fn world_file_has_no_bodies_and_ignores_lights_and_cameras() {
     let file = parse_adf_file(&world()).unwrap();
     assert!(file.bodies.is_empty() && file.joints.is_empty());
     let ignored: Vec<&str> = file.ignored_keys.iter().map(|(k, _)| k.as_str()).collect();
-    for key in [
-        "lights",
-        "cameras",
-        "light1",
-        "light2",
-        "camera1",
-        "enclosure size",
-    ] {
+    for key in ["lights", "cameras", "light1", "light2", "camera1", "enclosure size"] {
         assert!(ignored.contains(&key), "{key} not ignored: {ignored:?}");
     }
     // light3, camera2 and camera3 are not listed: AMBF does not load them.
-    let unlisted = file
-        .warnings
-        .iter()
-        .filter(|w| w.kind == AdfWarningKind::UnlistedBlock)
-        .count();
+    let unlisted = file.warnings.iter().filter(|w| w.kind == AdfWarningKind::UnlistedBlock).count();
     assert_eq!(unlisted, 3);
 }
 
@@ -218,39 +180,21 @@ fn each_thesis_experiment_launches_with_its_psm() {
         let files = parse_launch(&[world(), psm(psm_file), object(object_file)])
             .unwrap_or_else(|e| panic!("{psm_file} + {object_file}: {e}"));
         let psm = &files[1];
-        assert!(
-            psm.joints
-                .iter()
-                .all(|j| j.parent_body.is_some() && j.child_body.is_some())
-        );
+        assert!(psm.joints.iter().all(|j| j.parent_body.is_some() && j.child_body.is_some()));
         // The parallelogram and the p2p constraint close exactly three loops; the joints
         // marked for it are the ones chosen, so no warning.
-        let closing: Vec<&str> = psm
-            .joints
-            .iter()
-            .filter(|j| j.closes_loop)
-            .map(|j| j.name.as_str())
-            .collect();
+        let closing: Vec<&str> = psm.joints.iter().filter(|j| j.closes_loop).map(|j| j.name.as_str()).collect();
         assert_eq!(
             closing,
-            [
-                "pitch top link-pitch end link",
-                "pitch front link-pitch bottom link",
-                "yaw link-pitch end link"
-            ]
+            ["pitch top link-pitch end link", "pitch front link-pitch bottom link", "yaw link-pitch end link"]
         );
-        assert!(
-            !psm.warnings
-                .iter()
-                .any(|w| w.kind == AdfWarningKind::UnmarkedLoop)
-        );
+        assert!(!psm.warnings.iter().any(|w| w.kind == AdfWarningKind::UnmarkedLoop));
     }
 }
 
 #[test]
 fn two_sponges_in_one_namespace_are_duplicates() {
-    let err =
-        parse_launch(&[object("sponge_default.yaml"), object("sponge_soft.yaml")]).unwrap_err();
+    let err = parse_launch(&[object("sponge_default.yaml"), object("sponge_soft.yaml")]).unwrap_err();
     assert_eq!(err.kind, SceneErrorKind::DuplicateName);
     let loc = err.location.unwrap();
     assert!(loc.file.ends_with("sponge_soft.yaml"));
@@ -265,10 +209,8 @@ fn joints_resolve_across_files_by_namespaced_name() {
                parent: /robot/BODY base\n  child: arm\n  parent pivot: {x: 0, y: 0, z: 0}\n  \
                parent axis: {x: 0, y: 0, z: 1}\n  child pivot: {x: 0, y: 0, z: 0}\n  \
                child axis: {x: 0, y: 0, z: 1}\n";
-    let mut files = vec![
-        parse_adf_str(base, Path::new("base.yaml")).unwrap(),
-        parse_adf_str(arm, Path::new("arm.yaml")).unwrap(),
-    ];
+    let mut files =
+        vec![parse_adf_str(base, Path::new("base.yaml")).unwrap(), parse_adf_str(arm, Path::new("arm.yaml")).unwrap()];
     validate_launch(&mut files).unwrap();
     let joint = &files[1].joints[0];
     assert_eq!(joint.parent_body.map(|b| (b.file, b.body)), Some((0, 0)));
@@ -302,8 +244,7 @@ fn kind_named(name: &str) -> SceneErrorKind {
 }
 
 /// Files that cannot carry a header comment.
-const TABLE: [(&str, SceneErrorKind, usize, usize); 1] =
-    [("empty.yaml", SceneErrorKind::MissingKey, 1, 1)];
+const TABLE: [(&str, SceneErrorKind, usize, usize); 1] = [("empty.yaml", SceneErrorKind::MissingKey, 1, 1)];
 
 fn expectation(path: &Path) -> Expected {
     let name = path.file_name().unwrap().to_str().unwrap();
@@ -312,9 +253,7 @@ fn expectation(path: &Path) -> Expected {
     }
     let bytes = std::fs::read(path).unwrap();
     let first = String::from_utf8_lossy(bytes.split(|&b| b == b'\n').next().unwrap_or(b""));
-    let spec = first
-        .strip_prefix("# expect: ")
-        .unwrap_or_else(|| panic!("{name}: first line must be `# expect: ...`"));
+    let spec = first.strip_prefix("# expect: ").unwrap_or_else(|| panic!("{name}: first line must be `# expect: ...`"));
     let mut words = spec.split_whitespace();
     match words.next() {
         Some("Ok") => Expected::Ok,
@@ -348,10 +287,7 @@ fn corpus_files_fail_with_expected_kind_and_location() {
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     paths.sort();
-    let failing = paths
-        .iter()
-        .filter(|p| expectation(p) != Expected::Ok)
-        .count();
+    let failing = paths.iter().filter(|p| expectation(p) != Expected::Ok).count();
     assert!(failing >= 20, "only {failing} failing corpus files");
     let mut mismatches = Vec::new();
     for path in &paths {
@@ -364,10 +300,7 @@ fn corpus_files_fail_with_expected_kind_and_location() {
                 Err(e) => e.to_string(),
                 Ok(_) => "parsed".into(),
             };
-            mismatches.push(format!(
-                "{}: expected {expected:?}, got {got:?}: {detail}",
-                path.display()
-            ));
+            mismatches.push(format!("{}: expected {expected:?}, got {got:?}: {detail}", path.display()));
         }
     }
     assert!(mismatches.is_empty(), "{}", mismatches.join("\n"));
@@ -444,20 +377,8 @@ fn reference_texts() -> &'static [(PathBuf, String)] {
     })
 }
 
-const RETYPES: [&str; 9] = [
-    "[1, 2]", "{a: 1}", "abc", "", "~", "true", "'1.0'", "- x", "{",
-];
-const BAD_NUMBERS: [&str; 9] = [
-    "nan",
-    ".inf",
-    "-1e400",
-    "1e400",
-    "-5",
-    "99999999999",
-    "0x1G",
-    "1.2.3",
-    "-0",
-];
+const RETYPES: [&str; 9] = ["[1, 2]", "{a: 1}", "abc", "", "~", "true", "'1.0'", "- x", "{"];
+const BAD_NUMBERS: [&str; 9] = ["nan", ".inf", "-1e400", "1e400", "-5", "99999999999", "0x1G", "1.2.3", "-0"];
 
 /// Applies one mutation to a reference text.
 fn mutate(text: &str, kind: u8, at: usize, pick: usize, garbage: &str) -> String {
@@ -472,9 +393,7 @@ fn mutate(text: &str, kind: u8, at: usize, pick: usize, garbage: &str) -> String
             lines.insert(at % n, line);
         }
         2 => {
-            let candidates: Vec<usize> = (0..lines.len())
-                .filter(|&i| lines[i].contains(": "))
-                .collect();
+            let candidates: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].contains(": ")).collect();
             if let Some(&i) = candidates.get(at % candidates.len().max(1)) {
                 let key_end = lines[i].find(": ").unwrap_or(0) + 2;
                 lines[i].replace_range(key_end.., RETYPES[pick % RETYPES.len()]);
@@ -485,8 +404,7 @@ fn mutate(text: &str, kind: u8, at: usize, pick: usize, garbage: &str) -> String
             let starts: Vec<usize> = joined
                 .char_indices()
                 .filter(|(i, c)| {
-                    c.is_ascii_digit()
-                        && !joined[..*i].ends_with(|p: char| p.is_ascii_digit() || p == '.')
+                    c.is_ascii_digit() && !joined[..*i].ends_with(|p: char| p.is_ascii_digit() || p == '.')
                 })
                 .map(|(i, _)| i)
                 .collect();
@@ -501,10 +419,7 @@ fn mutate(text: &str, kind: u8, at: usize, pick: usize, garbage: &str) -> String
         }
         _ => {
             let boundaries: Vec<usize> = text.char_indices().map(|(i, _)| i).collect();
-            let at = boundaries
-                .get(at % boundaries.len().max(1))
-                .copied()
-                .unwrap_or(0);
+            let at = boundaries.get(at % boundaries.len().max(1)).copied().unwrap_or(0);
             let mut out = text.to_string();
             out.insert_str(at, garbage);
             return out;
@@ -514,17 +429,9 @@ fn mutate(text: &str, kind: u8, at: usize, pick: usize, garbage: &str) -> String
 }
 
 fn assert_located(err: &SceneError, text: &str) {
-    let loc = err
-        .location
-        .as_ref()
-        .unwrap_or_else(|| panic!("unlocated error: {err}"));
+    let loc = err.location.as_ref().unwrap_or_else(|| panic!("unlocated error: {err}"));
     // YAML counts a lone CR as a line break too (mutations may insert one).
-    let lines = text
-        .replace("\r\n", "\n")
-        .replace('\r', "\n")
-        .lines()
-        .count()
-        + 1;
+    let lines = text.replace("\r\n", "\n").replace('\r', "\n").lines().count() + 1;
     assert!(
         loc.line >= 1 && loc.line <= lines && loc.column >= 1,
         "location {loc} outside the text ({lines} lines): {err}"

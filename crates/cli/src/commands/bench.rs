@@ -40,9 +40,11 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
     for scene in scenes.iter().filter(|s| args.scene.as_ref().is_none_or(|f| s.name.contains(f.as_str()))) {
         let model = &scene.model;
         let mut state = scene.initial_state();
-        sim_core::step::step_n(model, &mut state, 500).map_err(|e| CliError::Runtime(format!("{}: {e}", scene.name)))?;
+        sim_core::step::step_n(model, &mut state, 500)
+            .map_err(|e| CliError::Runtime(format!("{}: {e}", scene.name)))?;
         let start = Instant::now();
-        sim_core::step::step_n(model, &mut state, args.steps).map_err(|e| CliError::Runtime(format!("{}: {e}", scene.name)))?;
+        sim_core::step::step_n(model, &mut state, args.steps)
+            .map_err(|e| CliError::Runtime(format!("{}: {e}", scene.name)))?;
         let wall = start.elapsed().as_secs_f64();
         let force = scene.probe.map(|p| state.contact_force(p).z);
         let line = serde_json::json!({

@@ -7,8 +7,10 @@ use std::time::Instant;
 
 /// Arguments of `probesim run`.
 #[derive(clap::Args)]
-#[command(after_help = "Examples:\n  probesim run                     # built-in 9x9x5 thesis sponge, probe pressing at 2 N\n  \
-probesim run --scene cloth --duration 5")]
+#[command(
+    after_help = "Examples:\n  probesim run                     # built-in 9x9x5 thesis sponge, probe pressing at 2 N\n  \
+probesim run --scene cloth --duration 5"
+)]
 pub struct RunArgs {
     /// Simulated time (s).
     #[arg(long, default_value_t = 2.0)]

@@ -40,11 +40,7 @@ pub(crate) fn normalize_namespace(ns: &str) -> String {
 /// looked up beside the YAML file.
 pub(crate) fn resolve_mesh_path(yaml_dir: &Path, dir: Option<&str>, name: &str) -> PathBuf {
     let joined = PathBuf::from(format!("{}{name}", dir.unwrap_or("")));
-    if joined.is_absolute() {
-        joined
-    } else {
-        yaml_dir.join(joined)
-    }
+    if joined.is_absolute() { joined } else { yaml_dir.join(joined) }
 }
 
 /// The common head of a block: name, namespace, and the block's own mesh directories.
@@ -55,28 +51,13 @@ pub(crate) struct BlockHead {
     pub low_res: Option<String>,
 }
 
-pub(crate) fn read_head(
-    r: &mut Reader,
-    ctx: &FileContext,
-    map: &MapRef<'_>,
-) -> Result<BlockHead, SceneError> {
+pub(crate) fn read_head(r: &mut Reader, ctx: &FileContext, map: &MapRef<'_>) -> Result<BlockHead, SceneError> {
     let name_entry = r.require(map, "name")?;
     let name = r.string(&name_entry.value, &map.child("name"))?;
-    let namespace = r
-        .opt(map, "namespace", text)?
-        .map_or_else(|| ctx.namespace.clone(), |ns| normalize_namespace(&ns));
-    let high_res = r
-        .opt(map, "high resolution path", text)?
-        .or(ctx.high_res.clone());
-    let low_res = r
-        .opt(map, "low resolution path", text)?
-        .or(ctx.low_res.clone());
-    Ok(BlockHead {
-        name,
-        namespace,
-        high_res,
-        low_res,
-    })
+    let namespace = r.opt(map, "namespace", text)?.map_or_else(|| ctx.namespace.clone(), |ns| normalize_namespace(&ns));
+    let high_res = r.opt(map, "high resolution path", text)?.or(ctx.high_res.clone());
+    let low_res = r.opt(map, "low resolution path", text)?.or(ctx.low_res.clone());
+    Ok(BlockHead { name, namespace, high_res, low_res })
 }
 
 /// A mesh reference from `entry` (a `mesh:` or `collision mesh:` key) in directory `dir`.

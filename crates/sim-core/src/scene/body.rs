@@ -4,8 +4,8 @@ use super::block::{FileContext, mesh_ref, read_head};
 use super::error::SceneError;
 use super::error::SceneErrorKind;
 use super::types::{
-    BodyDesc, CollisionGeometry, DEFAULT_COLLISION_MARGIN, DEFAULT_DAMPING, DEFAULT_FRICTION,
-    DEFAULT_RESTITUTION, DampingDesc, FrictionDesc, ShapeAxis, ShapeDesc,
+    BodyDesc, CollisionGeometry, DEFAULT_COLLISION_MARGIN, DEFAULT_DAMPING, DEFAULT_FRICTION, DEFAULT_RESTITUTION,
+    DampingDesc, FrictionDesc, ShapeAxis, ShapeDesc,
 };
 use super::values::{MapRef, Reader, flag, non_negative, positive, text, unit};
 use super::yaml::Entry;
@@ -58,11 +58,7 @@ const IGNORED: &[&str] = &[
 ];
 
 /// Parses the rigid-body block `entry`.
-pub(crate) fn parse_body(
-    r: &mut Reader,
-    ctx: &FileContext,
-    entry: &Entry,
-) -> Result<BodyDesc, SceneError> {
+pub(crate) fn parse_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) -> Result<BodyDesc, SceneError> {
     let map = r.map(entry, &entry.key)?;
     r.scan_keys(&map, KNOWN, IGNORED);
     let head = read_head(r, ctx, &map)?;
@@ -82,25 +78,17 @@ pub(crate) fn parse_body(
             offset: collision_offset,
         })
     } else if let Some(shape) = shape {
-        Some(CollisionGeometry::Shape {
-            shape,
-            offset: collision_offset,
-        })
+        Some(CollisionGeometry::Shape { shape, offset: collision_offset })
     } else {
         let collision_mesh = match map.get("collision mesh") {
-            Some(e) => mesh_ref(
-                r,
-                ctx,
-                e,
-                &map.child("collision mesh"),
-                head.low_res.as_deref(),
-            )?,
+            Some(e) => mesh_ref(r, ctx, e, &map.child("collision mesh"), head.low_res.as_deref())?,
             None => None,
         };
         match (collision_mesh, map.get("mesh")) {
             (Some(m), _) => Some(CollisionGeometry::Mesh(m)),
-            (None, Some(e)) => mesh_ref(r, ctx, e, &map.child("mesh"), head.low_res.as_deref())?
-                .map(CollisionGeometry::Mesh),
+            (None, Some(e)) => {
+                mesh_ref(r, ctx, e, &map.child("mesh"), head.low_res.as_deref())?.map(CollisionGeometry::Mesh)
+            }
             (None, None) => None,
         }
     };
@@ -110,12 +98,7 @@ pub(crate) fn parse_body(
     let inertia = r.opt(&map, "inertia", |r, e, p| {
         let v = r.triple(e, p, ["ix", "iy", "iz"])?;
         if v.min_element() < 0.0 {
-            return Err(r.error(
-                SceneErrorKind::InvalidValue,
-                e.value.pos,
-                p,
-                "inertia components must be ≥ 0",
-            ));
+            return Err(r.error(SceneErrorKind::InvalidValue, e.value.pos, p, "inertia components must be ≥ 0"));
         }
         Ok(v)
     })?;
@@ -134,12 +117,8 @@ pub(crate) fn parse_body(
             let fm = r.map(e, &map.child("friction"))?;
             r.scan_keys(&fm, &["static", "rolling"], &["dynamic"]);
             FrictionDesc {
-                static_friction: r
-                    .opt(&fm, "static", non_negative)?
-                    .unwrap_or(DEFAULT_FRICTION.static_friction),
-                rolling_friction: r
-                    .opt(&fm, "rolling", non_negative)?
-                    .unwrap_or(DEFAULT_FRICTION.rolling_friction),
+                static_friction: r.opt(&fm, "static", non_negative)?.unwrap_or(DEFAULT_FRICTION.static_friction),
+                rolling_friction: r.opt(&fm, "rolling", non_negative)?.unwrap_or(DEFAULT_FRICTION.rolling_friction),
             }
         }
     };
@@ -150,12 +129,8 @@ pub(crate) fn parse_body(
             r.scan_keys(&dm, &["linear", "angular"], &[]);
             // Bullet clamps per-body damping to [0, 1]; a value outside is a mistake.
             DampingDesc {
-                linear: r
-                    .opt(&dm, "linear", unit)?
-                    .unwrap_or(DEFAULT_DAMPING.linear),
-                angular: r
-                    .opt(&dm, "angular", unit)?
-                    .unwrap_or(DEFAULT_DAMPING.angular),
+                linear: r.opt(&dm, "linear", unit)?.unwrap_or(DEFAULT_DAMPING.linear),
+                angular: r.opt(&dm, "angular", unit)?.unwrap_or(DEFAULT_DAMPING.angular),
             }
         }
     };
@@ -181,20 +156,14 @@ pub(crate) fn parse_body(
         shape,
         collision,
         scale: r.opt(&map, "scale", positive)?.unwrap_or(1.0),
-        pose: r
-            .opt(&map, "location", |r, e, p| r.pose(e, p))?
-            .unwrap_or_default(),
+        pose: r.opt(&map, "location", |r, e, p| r.pose(e, p))?.unwrap_or_default(),
         inertial_offset: r.opt(&map, "inertial offset", |r, e, p| r.pose(e, p))?,
         mass,
         inertia,
-        collision_margin: r
-            .opt(&map, "collision margin", non_negative)?
-            .unwrap_or(DEFAULT_COLLISION_MARGIN),
+        collision_margin: r.opt(&map, "collision margin", non_negative)?.unwrap_or(DEFAULT_COLLISION_MARGIN),
         friction,
         damping,
-        restitution: r
-            .opt(&map, "restitution", non_negative)?
-            .unwrap_or(DEFAULT_RESTITUTION),
+        restitution: r.opt(&map, "restitution", non_negative)?.unwrap_or(DEFAULT_RESTITUTION),
         collision_groups,
         passive: r.opt(&map, "passive", flag)?.unwrap_or(false),
     })
@@ -214,10 +183,7 @@ fn read_shape(
             SceneErrorKind::MissingKey,
             shape_entry.key_pos,
             &block.child(geometry_key),
-            format!(
-                "`{}: {kind}` needs a `{geometry_key}` mapping",
-                shape_entry.key
-            ),
+            format!("`{}: {kind}` needs a `{geometry_key}` mapping", shape_entry.key),
         )
     })?;
     let g = r.map(geometry_entry, &block.child(geometry_key))?;
@@ -234,14 +200,10 @@ fn read_shape(
         for (slot, key) in size.iter_mut().zip(["x", "y", "z"]) {
             *slot = positive(r, r.require(&g, key)?, &g.child(key))?;
         }
-        ShapeDesc::Box {
-            size: crate::math::Vector::new(size[0], size[1], size[2]),
-        }
+        ShapeDesc::Box { size: crate::math::Vector::new(size[0], size[1], size[2]) }
     } else if is("sphere") {
         r.scan_keys(&g, &["radius"], &resolution);
-        ShapeDesc::Sphere {
-            radius: positive(r, r.require(&g, "radius")?, &g.child("radius"))?,
-        }
+        ShapeDesc::Sphere { radius: positive(r, r.require(&g, "radius")?, &g.child("radius"))? }
     } else if is("cylinder") || is("capsule") || is("cone") {
         r.scan_keys(&g, &["radius", "height", "axis"], &resolution);
         let radius = positive(r, r.require(&g, "radius")?, &g.child("radius"))?;
@@ -263,34 +225,19 @@ fn read_shape(
             },
         };
         if is("cylinder") {
-            ShapeDesc::Cylinder {
-                radius,
-                height,
-                axis,
-            }
+            ShapeDesc::Cylinder { radius, height, axis }
         } else if is("capsule") {
             if height < 2.0 * radius {
                 return Err(r.error(
                     SceneErrorKind::InvalidValue,
                     geometry_entry.key_pos,
                     &g.child("height"),
-                    format!(
-                        "capsule height {height} is below its diameter {}",
-                        2.0 * radius
-                    ),
+                    format!("capsule height {height} is below its diameter {}", 2.0 * radius),
                 ));
             }
-            ShapeDesc::Capsule {
-                radius,
-                height,
-                axis,
-            }
+            ShapeDesc::Capsule { radius, height, axis }
         } else {
-            ShapeDesc::Cone {
-                radius,
-                height,
-                axis,
-            }
+            ShapeDesc::Cone { radius, height, axis }
         }
     } else if is("plane") {
         r.scan_keys(&g, &["normal", "offset"], &resolution);
@@ -306,18 +253,13 @@ fn read_shape(
             ));
         }
         let offset_entry = r.require(&g, "offset")?;
-        ShapeDesc::Plane {
-            normal: normal / length,
-            offset: r.number(&offset_entry.value, &g.child("offset"))?,
-        }
+        ShapeDesc::Plane { normal: normal / length, offset: r.number(&offset_entry.value, &g.child("offset"))? }
     } else {
         return Err(r.error(
             SceneErrorKind::InvalidValue,
             shape_entry.value.pos,
             &shape_path,
-            format!(
-                "shape `{kind}` not understood: use box, sphere, cylinder, capsule, cone or plane"
-            ),
+            format!("shape `{kind}` not understood: use box, sphere, cylinder, capsule, cone or plane"),
         ));
     };
     Ok(shape)

@@ -111,10 +111,6 @@ pub struct AdfWarning {
 
 impl fmt::Display for AdfWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: warning: {} (at key path `{}`)",
-            self.location, self.message, self.key_path
-        )
+        write!(f, "{}: warning: {} (at key path `{}`)", self.location, self.message, self.key_path)
     }
 }

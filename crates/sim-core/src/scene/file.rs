@@ -32,16 +32,8 @@ const HEADER_KNOWN: &[&str] = &[
 /// are recorded as ignored too.
 const HEADER_IGNORED_LISTS: &[&str] = &["lights", "cameras", "sensors", "actuators", "vehicles"];
 
-const HEADER_IGNORED: &[&str] = &[
-    "enclosure",
-    "enclosure size",
-    "enclosure color",
-    "skybox",
-    "shaders",
-    "plugins",
-    "input devices",
-    "conveyor",
-];
+const HEADER_IGNORED: &[&str] =
+    &["enclosure", "enclosure size", "enclosure color", "skybox", "shaders", "plugins", "input devices", "conveyor"];
 
 /// Reads, checks and parses one description file, then checks that its collision meshes exist.
 pub fn parse_adf_file(path: &Path) -> Result<AdfFile, SceneError> {
@@ -85,11 +77,7 @@ pub fn parse_adf_str(text: &str, path: &Path) -> Result<AdfFile, SceneError> {
             "an ADF file must be a mapping of header keys and blocks",
         ));
     };
-    let top = MapRef {
-        entries,
-        owner: root.pos,
-        path: String::new(),
-    };
+    let top = MapRef { entries, owner: root.pos, path: String::new() };
     let header = read_header(&mut r, &top)?;
     let ctx = FileContext {
         yaml_dir: yaml_dir(path),
@@ -99,19 +87,16 @@ pub fn parse_adf_str(text: &str, path: &Path) -> Result<AdfFile, SceneError> {
     };
     let by_key: HashMap<&str, &Entry> = entries.iter().map(|e| (e.key.as_str(), e)).collect();
     let find = |r: &Reader, list: &str, i: usize, block: &BlockRef| {
-        by_key
-            .get(block.key.as_str())
-            .copied()
-            .ok_or_else(|| SceneError {
-                kind: SceneErrorKind::MissingKey,
-                location: Some(block.location.clone()),
-                key_path: Some(format!("{list}[{i}]")),
-                message: format!(
-                    "`{list}` names block `{}`, but {} has no such top-level key",
-                    block.key,
-                    r.file.display()
-                ),
-            })
+        by_key.get(block.key.as_str()).copied().ok_or_else(|| SceneError {
+            kind: SceneErrorKind::MissingKey,
+            location: Some(block.location.clone()),
+            key_path: Some(format!("{list}[{i}]")),
+            message: format!(
+                "`{list}` names block `{}`, but {} has no such top-level key",
+                block.key,
+                r.file.display()
+            ),
+        })
     };
     let mut bodies = Vec::with_capacity(header.body_blocks.len());
     for (i, block) in header.body_blocks.iter().enumerate() {
@@ -165,10 +150,7 @@ fn read_header(r: &mut Reader, top: &MapRef<'_>) -> Result<AdfHeader, SceneError
                         format!("block `{key}` is listed twice in the header"),
                     ));
                 }
-                refs.push(BlockRef {
-                    key,
-                    location: r.loc(item.pos),
-                });
+                refs.push(BlockRef { key, location: r.loc(item.pos) });
             }
         }
         lists.push(refs);
@@ -182,10 +164,9 @@ fn read_header(r: &mut Reader, top: &MapRef<'_>) -> Result<AdfHeader, SceneError
         joint_blocks,
         high_resolution_path: r.opt(top, "high resolution path", text)?,
         low_resolution_path: r.opt(top, "low resolution path", text)?,
-        namespace: r.opt(top, "namespace", text)?.map_or_else(
-            || DEFAULT_NAMESPACE.to_string(),
-            |ns| normalize_namespace(&ns),
-        ),
+        namespace: r
+            .opt(top, "namespace", text)?
+            .map_or_else(|| DEFAULT_NAMESPACE.to_string(), |ns| normalize_namespace(&ns)),
         ignore_inter_collision: r.opt(top, "ignore inter-collision", flag)?.unwrap_or(false),
         gravity: r.opt(top, "gravity", |r, e, p| r.xyz(e, p))?,
     })
@@ -215,10 +196,7 @@ fn scan_top_level(r: &mut Reader, top: &MapRef<'_>, header: &AdfHeader) {
         if HEADER_KNOWN.contains(&key) || loaded.contains(key) {
             continue;
         }
-        if HEADER_IGNORED_LISTS.contains(&key)
-            || HEADER_IGNORED.contains(&key)
-            || ignored_blocks.contains(key)
-        {
+        if HEADER_IGNORED_LISTS.contains(&key) || HEADER_IGNORED.contains(&key) || ignored_blocks.contains(key) {
             let loc = r.loc(entry.key_pos);
             r.ignored.push((key.to_string(), loc));
         } else if matches!(entry.value.value, Value::Map(_)) {
@@ -229,12 +207,7 @@ fn scan_top_level(r: &mut Reader, top: &MapRef<'_>, header: &AdfHeader) {
                 format!("block `{key}` is not named in any header list; AMBF does not load it"),
             );
         } else {
-            r.warn(
-                AdfWarningKind::UnknownKey,
-                entry.key_pos,
-                key,
-                format!("unknown header key `{key}` ignored"),
-            );
+            r.warn(AdfWarningKind::UnknownKey, entry.key_pos, key, format!("unknown header key `{key}` ignored"));
         }
     }
 }

@@ -40,18 +40,13 @@ const IGNORED: &[&str] = &[
 ];
 
 /// Parses the joint block `entry`.
-pub(crate) fn parse_joint(
-    r: &mut Reader,
-    ctx: &FileContext,
-    entry: &Entry,
-) -> Result<JointDesc, SceneError> {
+pub(crate) fn parse_joint(r: &mut Reader, ctx: &FileContext, entry: &Entry) -> Result<JointDesc, SceneError> {
     let map = r.map(entry, &entry.key)?;
     r.scan_keys(&map, KNOWN, IGNORED);
     let name_entry = r.require(&map, "name")?;
     let name = r.string(&name_entry.value, &map.child("name"))?;
-    let namespace = r
-        .opt(&map, "namespace", text)?
-        .map_or_else(|| ctx.namespace.clone(), |ns| normalize_namespace(&ns));
+    let namespace =
+        r.opt(&map, "namespace", text)?.map_or_else(|| ctx.namespace.clone(), |ns| normalize_namespace(&ns));
     let parent_entry = r.require(&map, "parent")?;
     let parent = r.string(&parent_entry.value, &map.child("parent"))?;
     let child_entry = r.require(&map, "child")?;
@@ -139,12 +134,7 @@ pub(crate) fn parse_joint(
 
 /// AMBF accepts axes of length 0.9..1.1 as they are, normalises longer ones with a warning and
 /// drops the joint for shorter ones; we normalise all and refuse the short ones.
-fn unit_axis(
-    r: &mut Reader,
-    map: &MapRef<'_>,
-    key: &str,
-    axis: Vector,
-) -> Result<Vector, SceneError> {
+fn unit_axis(r: &mut Reader, map: &MapRef<'_>, key: &str, axis: Vector) -> Result<Vector, SceneError> {
     let length = axis.length();
     let pos = map.get(key).map_or(map.owner, |e| e.value.pos);
     let path = map.child(key);
@@ -157,12 +147,7 @@ fn unit_axis(
         ));
     }
     if length > 1.1 {
-        r.warn(
-            AdfWarningKind::AxisNormalized,
-            pos,
-            &path,
-            format!("joint axis of length {length:.4} normalised"),
-        );
+        r.warn(AdfWarningKind::AxisNormalized, pos, &path, format!("joint axis of length {length:.4} normalised"));
     }
     Ok(axis / length)
 }
@@ -170,10 +155,7 @@ fn unit_axis(
 fn read_limits(r: &mut Reader, e: &Entry, path: &str) -> Result<JointLimits, SceneError> {
     let lm = r.map(e, path)?;
     r.scan_keys(&lm, &["low", "high"], &[]);
-    let limits = JointLimits {
-        low: r.opt(&lm, "low", num)?,
-        high: r.opt(&lm, "high", num)?,
-    };
+    let limits = JointLimits { low: r.opt(&lm, "low", num)?, high: r.opt(&lm, "high", num)? };
     if let (Some(low), Some(high)) = (limits.low, limits.high)
         && low > high
     {

@@ -46,9 +46,7 @@ fn duplicate(
         kind: SceneErrorKind::DuplicateName,
         location: Some(location.clone()),
         key_path: Some(key_path),
-        message: format!(
-            "{what} `{name}` is defined twice in namespace `{namespace}` (first at {first})"
-        ),
+        message: format!("{what} `{name}` is defined twice in namespace `{namespace}` (first at {first})"),
     }
 }
 
@@ -56,40 +54,20 @@ fn check_unique_names(files: &[AdfFile]) -> Result<(), SceneError> {
     let mut names: HashMap<(String, String), SourceLocation> = HashMap::new();
     let mut blocks: HashMap<(String, String), SourceLocation> = HashMap::new();
     let bodies = files.iter().flat_map(|f| {
-        let rigid = f
-            .bodies
-            .iter()
-            .map(|b| (&b.block, &b.name, &b.namespace, &b.location));
-        let soft = f
-            .soft_bodies
-            .iter()
-            .map(|b| (&b.block, &b.name, &b.namespace, &b.location));
+        let rigid = f.bodies.iter().map(|b| (&b.block, &b.name, &b.namespace, &b.location));
+        let soft = f.soft_bodies.iter().map(|b| (&b.block, &b.name, &b.namespace, &b.location));
         rigid.chain(soft)
     });
     for (block, name, namespace, location) in bodies {
         let key = (namespace.clone(), compact(name));
         if let Some(first) = names.get(&key) {
             let path = format!("{block}.name");
-            return Err(duplicate(
-                "body name",
-                name,
-                namespace,
-                first,
-                location,
-                path,
-            ));
+            return Err(duplicate("body name", name, namespace, first, location, path));
         }
         names.insert(key, location.clone());
         let key = (namespace.clone(), block.clone());
         if let Some(first) = blocks.get(&key) {
-            return Err(duplicate(
-                "body block",
-                block,
-                namespace,
-                first,
-                location,
-                block.clone(),
-            ));
+            return Err(duplicate("body block", block, namespace, first, location, block.clone()));
         }
         blocks.insert(key, location.clone());
     }
@@ -98,14 +76,7 @@ fn check_unique_names(files: &[AdfFile]) -> Result<(), SceneError> {
         let key = (joint.namespace.clone(), compact(&joint.name));
         if let Some(first) = joints.get(&key) {
             let path = format!("{}.name", joint.block);
-            return Err(duplicate(
-                "joint name",
-                &joint.name,
-                &joint.namespace,
-                first,
-                &joint.location,
-                path,
-            ));
+            return Err(duplicate("joint name", &joint.name, &joint.namespace, first, &joint.location, path));
         }
         joints.insert(key, joint.location.clone());
     }
@@ -166,13 +137,7 @@ impl BodyIndex {
         index
     }
 
-    fn resolve(
-        &self,
-        files: &[AdfFile],
-        reference: &str,
-        file: usize,
-        namespace: &str,
-    ) -> Result<BodyId, String> {
+    fn resolve(&self, files: &[AdfFile], reference: &str, file: usize, namespace: &str) -> Result<BodyId, String> {
         if let Some(&body) = self.per_file[file].get(reference) {
             return Ok(BodyId { file, body });
         }
@@ -201,13 +166,9 @@ impl BodyIndex {
             }
         }
         if let Some(soft) = self.soft.get(reference) {
-            return Err(format!(
-                "`{reference}` is a soft body ({soft}); joints connect rigid bodies only"
-            ));
+            return Err(format!("`{reference}` is a soft body ({soft}); joints connect rigid bodies only"));
         }
-        Err(format!(
-            "no body `{reference}` in this launch (looked for block keys and `name:` values)"
-        ))
+        Err(format!("no body `{reference}` in this launch (looked for block keys and `name:` values)"))
     }
 }
 
@@ -217,19 +178,15 @@ fn resolve_joints(files: &mut [AdfFile]) -> Result<(), SceneError> {
     for (fi, file) in files.iter().enumerate() {
         for (ji, joint) in file.joints.iter().enumerate() {
             let mut ends = [None; 2];
-            let sides = [
-                ("parent", &joint.parent, &joint.parent_location),
-                ("child", &joint.child, &joint.child_location),
-            ];
+            let sides =
+                [("parent", &joint.parent, &joint.parent_location), ("child", &joint.child, &joint.child_location)];
             for (slot, (key, reference, location)) in ends.iter_mut().zip(sides) {
-                let id = index
-                    .resolve(files, reference, fi, &joint.namespace)
-                    .map_err(|message| SceneError {
-                        kind: SceneErrorKind::UnknownReference,
-                        location: Some(location.clone()),
-                        key_path: Some(format!("{}.{key}", joint.block)),
-                        message,
-                    })?;
+                let id = index.resolve(files, reference, fi, &joint.namespace).map_err(|message| SceneError {
+                    kind: SceneErrorKind::UnknownReference,
+                    location: Some(location.clone()),
+                    key_path: Some(format!("{}.{key}", joint.block)),
+                    message,
+                })?;
                 *slot = Some(id);
             }
             if ends[0] == ends[1] {
@@ -299,10 +256,8 @@ fn check_cycles(files: &[AdfFile]) -> Result<(), SceneError> {
                 }
                 1 => {
                     let start = stack.iter().position(|(n, _)| *n == child).unwrap_or(0);
-                    let mut names: Vec<&str> = stack[start..]
-                        .iter()
-                        .map(|(n, _)| files[n.file].bodies[n.body].name.as_str())
-                        .collect();
+                    let mut names: Vec<&str> =
+                        stack[start..].iter().map(|(n, _)| files[n.file].bodies[n.body].name.as_str()).collect();
                     names.push(files[child.file].bodies[child.body].name.as_str());
                     let joint = &files[fi].joints[ji];
                     return Err(SceneError {

@@ -46,15 +46,9 @@ fn require_mesh(mesh: &MeshRef) -> Result<(), SceneError> {
     if mesh.path.is_file() {
         return Ok(());
     }
-    let mut message = format!(
-        "mesh `{}` not found: {} does not exist",
-        mesh.file_name,
-        mesh.path.display()
-    );
+    let mut message = format!("mesh `{}` not found: {} does not exist", mesh.file_name, mesh.path.display());
     if let Some(other) = same_name_other_case(&mesh.path) {
-        message.push_str(&format!(
-            " (file names are case-sensitive; there is `{other}` in that directory)"
-        ));
+        message.push_str(&format!(" (file names are case-sensitive; there is `{other}` in that directory)"));
     }
     Err(SceneError {
         kind: SceneErrorKind::MissingMesh,

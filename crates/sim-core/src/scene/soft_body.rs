@@ -77,23 +77,12 @@ const CONFIG_IGNORED: &[&str] = &[
 ];
 
 /// Parses the soft-body block `entry`.
-pub(crate) fn parse_soft_body(
-    r: &mut Reader,
-    ctx: &FileContext,
-    entry: &Entry,
-) -> Result<SoftBodyDesc, SceneError> {
+pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) -> Result<SoftBodyDesc, SceneError> {
     let map = r.map(entry, &entry.key)?;
     r.scan_keys(&map, KNOWN, IGNORED);
     let head = read_head(r, ctx, &map)?;
     let mesh_entry = r.require(&map, "mesh")?;
-    let mesh = mesh_ref(
-        r,
-        ctx,
-        mesh_entry,
-        &map.child("mesh"),
-        head.low_res.as_deref(),
-    )?
-    .ok_or_else(|| {
+    let mesh = mesh_ref(r, ctx, mesh_entry, &map.child("mesh"), head.low_res.as_deref())?.ok_or_else(|| {
         r.error(
             SceneErrorKind::InvalidValue,
             mesh_entry.value.pos,
@@ -101,8 +90,7 @@ pub(crate) fn parse_soft_body(
             "a soft body needs a non-empty `mesh`",
         )
     })?;
-    let visual_mesh_path =
-        resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &mesh.file_name);
+    let visual_mesh_path = resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &mesh.file_name);
     let mass_entry = r.require(&map, "mass")?;
     let mass = non_negative(r, mass_entry, &map.child("mass"))?;
     let mut config = match map.get("config") {
@@ -124,13 +112,9 @@ pub(crate) fn parse_soft_body(
         visual_mesh_path,
         mass,
         scale: r.opt(&map, "scale", positive)?.unwrap_or(1.0),
-        pose: r
-            .opt(&map, "location", |r, e, p| r.pose(e, p))?
-            .unwrap_or_default(),
+        pose: r.opt(&map, "location", |r, e, p| r.pose(e, p))?.unwrap_or_default(),
         inertial_offset: r.opt(&map, "inertial offset", |r, e, p| r.pose(e, p))?,
-        collision_margin: r
-            .opt(&map, "collision margin", non_negative)?
-            .unwrap_or(DEFAULT_COLLISION_MARGIN),
+        collision_margin: r.opt(&map, "collision margin", non_negative)?.unwrap_or(DEFAULT_COLLISION_MARGIN),
         config,
     })
 }
@@ -149,11 +133,7 @@ fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneE
             for (i, item) in items.iter().enumerate() {
                 let key_path = format!("{path}[{i}]");
                 let index = r.count(item, &key_path)?;
-                nodes.push(FixedNode {
-                    index: index as usize,
-                    location: r.loc(item.pos),
-                    key_path,
-                });
+                nodes.push(FixedNode { index: index as usize, location: r.loc(item.pos), key_path });
             }
             nodes
         }

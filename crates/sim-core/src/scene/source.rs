@@ -34,11 +34,7 @@ pub(crate) fn read_limited(path: &Path) -> Result<Vec<u8>, SceneError> {
     }
     // `take` guards against a file that grows between the size check and the read.
     let mut bytes = Vec::with_capacity(usize::try_from(metadata.len()).unwrap_or(0));
-    File::open(path)
-        .map_err(io_error)?
-        .take(MAX_ADF_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io_error)?;
+    File::open(path).map_err(io_error)?.take(MAX_ADF_BYTES + 1).read_to_end(&mut bytes).map_err(io_error)?;
     if bytes.len() as u64 > MAX_ADF_BYTES {
         return Err(too_large(path, bytes.len() as u64));
     }
@@ -51,10 +47,7 @@ pub(crate) fn too_large(path: &Path, len: u64) -> SceneError {
         kind: SceneErrorKind::TooLarge,
         location: None,
         key_path: None,
-        message: format!(
-            "{}: description file is {len} bytes, over the {MAX_ADF_BYTES}-byte limit",
-            path.display()
-        ),
+        message: format!("{}: description file is {len} bytes, over the {MAX_ADF_BYTES}-byte limit", path.display()),
     }
 }
 
@@ -68,16 +61,9 @@ pub(crate) fn decode_utf8<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, S
         let column = 1 + String::from_utf8_lossy(&good[line_start..]).chars().count();
         SceneError {
             kind: SceneErrorKind::Encoding,
-            location: Some(SourceLocation {
-                file: path.to_path_buf(),
-                line,
-                column,
-            }),
+            location: Some(SourceLocation { file: path.to_path_buf(), line, column }),
             key_path: None,
-            message: format!(
-                "invalid UTF-8 byte 0x{:02X}: description files must be UTF-8",
-                bytes[e.valid_up_to()]
-            ),
+            message: format!("invalid UTF-8 byte 0x{:02X}: description files must be UTF-8", bytes[e.valid_up_to()]),
         }
     })
 }
@@ -102,10 +88,7 @@ pub(crate) fn sanitize_tabs(text: &str) -> Cow<'_, str> {
         let quote_at_start = quote;
         let comment_at = find_comment(&chars, &mut quote);
         let content_end = comment_at.unwrap_or(chars.len());
-        let tail_start = chars[..content_end]
-            .iter()
-            .rposition(|&c| c != ' ' && c != '\t')
-            .map_or(0, |i| i + 1);
+        let tail_start = chars[..content_end].iter().rposition(|&c| c != ' ' && c != '\t').map_or(0, |i| i + 1);
         // Inside a multi-line quoted scalar whitespace is content: leave such lines untouched.
         let touch = quote_at_start.is_none() && quote.is_none();
         for (i, &c) in chars.iter().enumerate() {
@@ -148,10 +131,7 @@ fn find_comment(chars: &[char], quote: &mut Option<char>) -> Option<usize> {
                     return Some(i);
                 }
                 // A quote opens a quoted scalar only where a scalar may start.
-                let at_scalar_start = matches!(
-                    previous_significant,
-                    None | Some(':' | '-' | '[' | '{' | ',' | '?')
-                );
+                let at_scalar_start = matches!(previous_significant, None | Some(':' | '-' | '[' | '{' | ',' | '?'));
                 if (c == '\'' || c == '"') && at_scalar_start {
                     *quote = Some(c);
                 }

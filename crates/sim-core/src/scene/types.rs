@@ -176,15 +176,9 @@ pub struct DampingDesc {
 }
 
 /// AMBF's rigid-body surface defaults (`afRigidBodySurfaceProperties`).
-pub const DEFAULT_FRICTION: FrictionDesc = FrictionDesc {
-    static_friction: 0.5,
-    rolling_friction: 0.1,
-};
+pub const DEFAULT_FRICTION: FrictionDesc = FrictionDesc { static_friction: 0.5, rolling_friction: 0.1 };
 /// AMBF's default rigid-body damping.
-pub const DEFAULT_DAMPING: DampingDesc = DampingDesc {
-    linear: 0.04,
-    angular: 0.1,
-};
+pub const DEFAULT_DAMPING: DampingDesc = DampingDesc { linear: 0.04, angular: 0.1 };
 /// AMBF's default restitution.
 pub const DEFAULT_RESTITUTION: f64 = 0.1;
 /// AMBF's default collision margin, metres.

@@ -10,11 +10,7 @@ use crate::math::Vector;
 
 /// Joins a dotted key path.
 pub(crate) fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
+    if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
 }
 
 /// A mapping being read: its entries, the position of the key that owns it (where a missing
@@ -56,39 +52,19 @@ fn describe(value: &Value) -> String {
 
 impl Reader {
     pub(crate) fn new(file: &Path) -> Self {
-        Reader {
-            file: file.to_path_buf(),
-            warnings: Vec::new(),
-            ignored: Vec::new(),
-        }
+        Reader { file: file.to_path_buf(), warnings: Vec::new(), ignored: Vec::new() }
     }
 
     pub(crate) fn loc(&self, pos: Pos) -> SourceLocation {
         pos.location(&self.file)
     }
 
-    pub(crate) fn error(
-        &self,
-        kind: SceneErrorKind,
-        pos: Pos,
-        path: &str,
-        message: impl Into<String>,
-    ) -> SceneError {
-        SceneError {
-            kind,
-            location: Some(self.loc(pos)),
-            key_path: Some(path.to_string()),
-            message: message.into(),
-        }
+    pub(crate) fn error(&self, kind: SceneErrorKind, pos: Pos, path: &str, message: impl Into<String>) -> SceneError {
+        SceneError { kind, location: Some(self.loc(pos)), key_path: Some(path.to_string()), message: message.into() }
     }
 
     pub(crate) fn warn(&mut self, kind: AdfWarningKind, pos: Pos, path: &str, message: String) {
-        self.warnings.push(AdfWarning {
-            kind,
-            location: self.loc(pos),
-            key_path: path.to_string(),
-            message,
-        });
+        self.warnings.push(AdfWarning { kind, location: self.loc(pos), key_path: path.to_string(), message });
     }
 
     fn wrong_type(&self, node: &Node, path: &str, expected: &str) -> SceneError {
@@ -105,23 +81,10 @@ impl Reader {
         self.map_node(&entry.value, entry.key_pos, path)
     }
 
-    pub(crate) fn map_node<'n>(
-        &self,
-        node: &'n Node,
-        owner: Pos,
-        path: &str,
-    ) -> Result<MapRef<'n>, SceneError> {
+    pub(crate) fn map_node<'n>(&self, node: &'n Node, owner: Pos, path: &str) -> Result<MapRef<'n>, SceneError> {
         match &node.value {
-            Value::Map(entries) => Ok(MapRef {
-                entries,
-                owner,
-                path: path.to_string(),
-            }),
-            Value::Null => Ok(MapRef {
-                entries: &[],
-                owner,
-                path: path.to_string(),
-            }),
+            Value::Map(entries) => Ok(MapRef { entries, owner, path: path.to_string() }),
+            Value::Null => Ok(MapRef { entries: &[], owner, path: path.to_string() }),
             _ => Err(self.wrong_type(node, path, "a mapping")),
         }
     }
@@ -190,13 +153,7 @@ impl Reader {
     }
 
     /// A finite number within `[lo, hi]`.
-    pub(crate) fn number_in(
-        &self,
-        node: &Node,
-        path: &str,
-        lo: f64,
-        hi: f64,
-    ) -> Result<f64, SceneError> {
+    pub(crate) fn number_in(&self, node: &Node, path: &str, lo: f64, hi: f64) -> Result<f64, SceneError> {
         let v = self.number(node, path)?;
         if v < lo || v > hi {
             let range = match (lo == f64::NEG_INFINITY, hi == f64::INFINITY) {
@@ -243,10 +200,10 @@ impl Reader {
     pub(crate) fn boolean(&self, node: &Node, path: &str) -> Result<bool, SceneError> {
         if let Value::Scalar { text, .. } = &node.value {
             match text.trim() {
-                "true" | "True" | "TRUE" | "yes" | "Yes" | "YES" | "on" | "On" | "ON" | "y"
-                | "Y" => return Ok(true),
-                "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF" | "n"
-                | "N" => return Ok(false),
+                "true" | "True" | "TRUE" | "yes" | "Yes" | "YES" | "on" | "On" | "ON" | "y" | "Y" => return Ok(true),
+                "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF" | "n" | "N" => {
+                    return Ok(false);
+                }
                 _ => {}
             }
         }
@@ -262,12 +219,7 @@ impl Reader {
     }
 
     /// A mapping with required numeric components `keys`, e.g. `{x, y, z}`.
-    pub(crate) fn triple(
-        &mut self,
-        entry: &Entry,
-        path: &str,
-        keys: [&str; 3],
-    ) -> Result<Vector, SceneError> {
+    pub(crate) fn triple(&mut self, entry: &Entry, path: &str, keys: [&str; 3]) -> Result<Vector, SceneError> {
         let map = self.map(entry, path)?;
         self.scan_keys(&map, &keys, &[]);
         let mut v = [0.0; 3];

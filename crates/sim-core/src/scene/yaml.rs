@@ -27,18 +27,11 @@ pub(crate) struct Pos {
 
 impl Pos {
     fn from_marker(m: Marker) -> Self {
-        Pos {
-            line: m.line().max(1),
-            column: m.col() + 1,
-        }
+        Pos { line: m.line().max(1), column: m.col() + 1 }
     }
 
     pub(crate) fn location(self, file: &Path) -> SourceLocation {
-        SourceLocation {
-            file: file.to_path_buf(),
-            line: self.line,
-            column: self.column,
-        }
+        SourceLocation { file: file.to_path_buf(), line: self.line, column: self.column }
     }
 }
 
@@ -80,18 +73,8 @@ pub(crate) struct Document {
 }
 
 enum Frame {
-    Seq {
-        items: Vec<Node>,
-        pos: Pos,
-        anchor: usize,
-    },
-    Map {
-        entries: Vec<Entry>,
-        seen: HashMap<String, Pos>,
-        pending_key: Option<(String, Pos)>,
-        pos: Pos,
-        anchor: usize,
-    },
+    Seq { items: Vec<Node>, pos: Pos, anchor: usize },
+    Map { entries: Vec<Entry>, seen: HashMap<String, Pos>, pending_key: Option<(String, Pos)>, pos: Pos, anchor: usize },
 }
 
 struct Builder<'a> {
@@ -105,14 +88,8 @@ struct Builder<'a> {
 
 /// Parses `text` into a located tree. Syntax errors carry the parser's line and column.
 pub(crate) fn parse_document(text: &str, file: &Path) -> Result<Document, SceneError> {
-    let mut builder = Builder {
-        file,
-        stack: Vec::new(),
-        anchors: HashMap::new(),
-        nodes_left: MAX_NODES,
-        documents: 0,
-        root: None,
-    };
+    let mut builder =
+        Builder { file, stack: Vec::new(), anchors: HashMap::new(), nodes_left: MAX_NODES, documents: 0, root: None };
     let mut extra_document = None;
     // The parser keeps yielding its error after the first one: stop there.
     for event in Parser::new_from_str(text) {
@@ -133,16 +110,10 @@ pub(crate) fn parse_document(text: &str, file: &Path) -> Result<Document, SceneE
                     extra_document = Some(pos);
                 }
             }
-            Event::Scalar(text, style, anchor, _tag) => {
-                builder.scalar(&text, style, anchor, pos)?
-            }
+            Event::Scalar(text, style, anchor, _tag) => builder.scalar(&text, style, anchor, pos)?,
             Event::SequenceStart(anchor, _) => {
                 builder.open(pos)?;
-                builder.stack.push(Frame::Seq {
-                    items: Vec::new(),
-                    pos,
-                    anchor,
-                });
+                builder.stack.push(Frame::Seq { items: Vec::new(), pos, anchor });
             }
             Event::MappingStart(anchor, _) => {
                 builder.open(pos)?;
@@ -159,39 +130,24 @@ pub(crate) fn parse_document(text: &str, file: &Path) -> Result<Document, SceneE
             _ => {}
         }
     }
-    Ok(Document {
-        root: builder.root,
-        extra_document,
-    })
+    Ok(Document { root: builder.root, extra_document })
 }
 
 impl Builder<'_> {
     fn error(&self, kind: SceneErrorKind, pos: Pos, message: String) -> SceneError {
-        SceneError {
-            kind,
-            location: Some(pos.location(self.file)),
-            key_path: None,
-            message,
-        }
+        SceneError { kind, location: Some(pos.location(self.file)), key_path: None, message }
     }
 
     fn charge(&mut self, size: usize, pos: Pos) -> Result<(), SceneError> {
         self.nodes_left = self.nodes_left.checked_sub(size).ok_or_else(|| {
-            self.error(
-                SceneErrorKind::TooLarge,
-                pos,
-                format!("document expands to more than {MAX_NODES} YAML nodes"),
-            )
+            self.error(SceneErrorKind::TooLarge, pos, format!("document expands to more than {MAX_NODES} YAML nodes"))
         })?;
         Ok(())
     }
 
     /// Checks that a collection may start here: not as a mapping key, not too deep.
     fn open(&mut self, pos: Pos) -> Result<(), SceneError> {
-        if let Some(Frame::Map {
-            pending_key: None, ..
-        }) = self.stack.last()
-        {
+        if let Some(Frame::Map { pending_key: None, .. }) = self.stack.last() {
             return Err(self.error(
                 SceneErrorKind::WrongType,
                 pos,
@@ -208,19 +164,9 @@ impl Builder<'_> {
         Ok(())
     }
 
-    fn scalar(
-        &mut self,
-        text: &str,
-        style: ScalarStyle,
-        anchor: usize,
-        pos: Pos,
-    ) -> Result<(), SceneError> {
+    fn scalar(&mut self, text: &str, style: ScalarStyle, anchor: usize, pos: Pos) -> Result<(), SceneError> {
         self.charge(1, pos)?;
-        if let Some(Frame::Map {
-            pending_key: pending @ None,
-            ..
-        }) = self.stack.last_mut()
-        {
+        if let Some(Frame::Map { pending_key: pending @ None, .. }) = self.stack.last_mut() {
             *pending = Some((text.to_string(), pos));
             return Ok(());
         }
@@ -228,35 +174,19 @@ impl Builder<'_> {
         let value = if plain && matches!(text, "" | "~" | "null" | "Null" | "NULL") {
             Value::Null
         } else {
-            Value::Scalar {
-                text: text.to_string(),
-                quoted: !plain,
-            }
+            Value::Scalar { text: text.to_string(), quoted: !plain }
         };
-        self.complete(
-            Node {
-                value,
-                pos,
-                size: 1,
-            },
-            anchor,
-        )
+        self.complete(Node { value, pos, size: 1 }, anchor)
     }
 
     fn alias(&mut self, id: usize, pos: Pos) -> Result<(), SceneError> {
-        let node = self.anchors.get(&id).cloned().ok_or_else(|| {
-            self.error(
-                SceneErrorKind::Syntax,
-                pos,
-                "alias of an unknown anchor".into(),
-            )
-        })?;
+        let node = self
+            .anchors
+            .get(&id)
+            .cloned()
+            .ok_or_else(|| self.error(SceneErrorKind::Syntax, pos, "alias of an unknown anchor".into()))?;
         self.charge(node.size, pos)?;
-        if let Some(Frame::Map {
-            pending_key: pending @ None,
-            ..
-        }) = self.stack.last_mut()
-        {
+        if let Some(Frame::Map { pending_key: pending @ None, .. }) = self.stack.last_mut() {
             return match node.value {
                 Value::Scalar { text, .. } => {
                     *pending = Some((text, pos));
@@ -280,12 +210,7 @@ impl Builder<'_> {
                 let value = Value::Seq(items);
                 (Node { value, pos, size }, anchor)
             }
-            Some(Frame::Map {
-                entries,
-                pos,
-                anchor,
-                ..
-            }) => {
+            Some(Frame::Map { entries, pos, anchor, .. }) => {
                 let size = 1 + entries.iter().map(|e| e.value.size + 1).sum::<usize>();
                 let value = Value::Map(entries);
                 (Node { value, pos, size }, anchor)
@@ -313,12 +238,7 @@ impl Builder<'_> {
                 items.push(node);
                 Ok(())
             }
-            Some(Frame::Map {
-                entries,
-                seen,
-                pending_key,
-                ..
-            }) => {
+            Some(Frame::Map { entries, seen, pending_key, .. }) => {
                 let Some((key, key_pos)) = pending_key.take() else {
                     return Ok(());
                 };
@@ -327,18 +247,11 @@ impl Builder<'_> {
                         kind: SceneErrorKind::DuplicateName,
                         location: Some(key_pos.location(file)),
                         key_path: None,
-                        message: format!(
-                            "duplicate key `{key}` (first defined at line {})",
-                            first.line
-                        ),
+                        message: format!("duplicate key `{key}` (first defined at line {})", first.line),
                     });
                 }
                 seen.insert(key.clone(), key_pos);
-                entries.push(Entry {
-                    key,
-                    key_pos,
-                    value: node,
-                });
+                entries.push(Entry { key, key_pos, value: node });
                 Ok(())
             }
         }
@@ -356,17 +269,9 @@ mod tests {
     #[test]
     fn keys_and_values_are_located() {
         let doc = parse("a: 1\nb:\n  c: [x, y]\n").unwrap();
-        let Some(Node {
-            value: Value::Map(entries),
-            ..
-        }) = doc.root
-        else {
-            panic!("root is not a map")
-        };
+        let Some(Node { value: Value::Map(entries), .. }) = doc.root else { panic!("root is not a map") };
         assert_eq!(entries[1].key_pos, Pos { line: 2, column: 1 });
-        let Value::Map(inner) = &entries[1].value.value else {
-            panic!("b is not a map")
-        };
+        let Value::Map(inner) = &entries[1].value.value else { panic!("b is not a map") };
         assert_eq!(inner[0].value.pos, Pos { line: 3, column: 6 });
     }
 
