@@ -137,6 +137,7 @@ impl SoftBodyModel {
                 })
             })
             .collect();
+        let links = order_for_latency(links, desc.nodes.len());
         let total_mass: f64 = desc.masses.iter().sum();
         let com = desc.nodes.iter().zip(&desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / total_mass;
         let rest_relative = desc.nodes.iter().map(|p| *p - com).collect();
@@ -157,6 +158,28 @@ impl SoftBodyModel {
     pub fn total_mass(&self) -> f64 {
         self.total_mass
     }
+}
+
+/// Orders links so that consecutive links rarely share a node: greedy edge colouring, then by
+/// colour. Gauss-Seidel over links is latency-bound when each link waits for the previous one's
+/// store to the same node; independent neighbours let the CPU overlap them (about 2× here). The
+/// order is a pure function of the topology, so results stay deterministic.
+fn order_for_latency(links: Vec<Link>, n_nodes: usize) -> Vec<Link> {
+    // Bit set of colours used at each node (colours beyond 63 share the last bucket).
+    let mut used = vec![0u64; n_nodes];
+    let mut coloured: Vec<(u32, usize, Link)> = links
+        .into_iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let taken = used[l.a as usize] | used[l.b as usize];
+            let colour = (!taken).trailing_zeros().min(63);
+            used[l.a as usize] |= 1 << colour;
+            used[l.b as usize] |= 1 << colour;
+            (colour, i, l)
+        })
+        .collect();
+    coloured.sort_by_key(|(c, i, _)| (*c, *i));
+    coloured.into_iter().map(|(_, _, l)| l).collect()
 }
 
 /// What the world is: bodies, joints, soft bodies, parameters. Immutable once built.

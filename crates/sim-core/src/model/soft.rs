@@ -215,16 +215,18 @@ impl SoftBodyDesc {
         total_mass: f64,
     ) -> Self {
         let n = vertices.len();
-        let links = unique_edges(&triangles)
+        let surface = crate::mesh::TriMesh { vertices, triangles };
+        let links = surface
+            .unique_edges()
             .into_iter()
             .map(|[a, b]| LinkDesc { a, b, kind: LinkKind::Structural, stiffness: 0.0 })
             .collect();
         Self {
             name: name.into(),
             masses: vec![if n > 0 { total_mass / n as f64 } else { 0.0 }; n],
-            nodes: vertices,
+            nodes: surface.vertices,
             links,
-            triangles,
+            triangles: surface.triangles,
             material: SoftMaterial::default(),
             stiffness: LinkStiffness::Bullet,
             margin: 0.001,
@@ -556,18 +558,6 @@ impl SoftBodyDesc {
         }
         self.material.validate(&owner)
     }
-}
-
-/// Each undirected edge of a triangle list once, sorted.
-pub fn unique_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
-    let mut edges: Vec<[u32; 2]> = triangles
-        .iter()
-        .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
-        .map(|[a, b]| if a < b { [a, b] } else { [b, a] })
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
-    edges
 }
 
 /// Outward-facing surface triangles of an nx×ny×nz lattice (node index i + nx(j + ny k)).

@@ -143,6 +143,32 @@ pub(crate) fn detect(
                 let len = d.length();
                 let n = if len > 1e-12 { d / len } else { Vector::Z };
                 (snap.pose.translation + n * r, n, len - r)
+            } else if let Some(cuboid) = shape.as_cuboid() {
+                // Analytic box: parry's generic projection costs several times more per node.
+                let local = snap.pose.inverse_transform_point(*x);
+                let h = cuboid.half_extents;
+                let clamped = local.clamp(-h, h);
+                if clamped != local {
+                    let d = local - clamped;
+                    let len = d.length();
+                    let world_point = snap.pose.transform_point(clamped);
+                    (world_point, snap.pose.rotation * (d / len), len)
+                } else {
+                    // Inside: leave through the nearest face.
+                    let gap = h - local.abs();
+                    let axis = if gap.x <= gap.y && gap.x <= gap.z {
+                        0
+                    } else if gap.y <= gap.z {
+                        1
+                    } else {
+                        2
+                    };
+                    let mut n_local = Vector::ZERO;
+                    n_local[axis] = local[axis].signum();
+                    let mut surface = local;
+                    surface[axis] = h[axis] * local[axis].signum();
+                    (snap.pose.transform_point(surface), snap.pose.rotation * n_local, -gap[axis])
+                }
             } else if let Some(hs) = shape.as_halfspace() {
                 let n = snap.pose.rotation * hs.normal;
                 let dist = (*x - snap.pose.translation).dot(n);
