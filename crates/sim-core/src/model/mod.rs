@@ -95,8 +95,12 @@ pub(crate) struct Link {
     pub a: u32,
     pub b: u32,
     pub rest: f64,
-    /// Bullet mode: kLST (or kAST) / (w_a + w_b). Physical mode: unused.
-    pub bullet_gain: f64,
+    /// rest².
+    pub rest2: f64,
+    /// Bullet mode: kLST (or kAST) · w_a / (w_a + w_b), the share of node a. Physical: unused.
+    pub gain_a: f64,
+    /// Bullet mode: the same for node b.
+    pub gain_b: f64,
     /// Physical mode: compliance 1/k (m/N). Bullet mode: unused.
     pub compliance: f64,
 }
@@ -128,11 +132,14 @@ impl SoftBodyModel {
                     LinkKind::Structural => desc.material.k_lst,
                     LinkKind::Bending => desc.material.k_ast,
                 };
+                let rest = (desc.nodes[l.a as usize] - desc.nodes[l.b as usize]).length();
                 Some(Link {
                     a: l.a,
                     b: l.b,
-                    rest: (desc.nodes[l.a as usize] - desc.nodes[l.b as usize]).length(),
-                    bullet_gain: k_coef / w,
+                    rest,
+                    rest2: rest * rest,
+                    gain_a: k_coef * inv_mass[l.a as usize] / w,
+                    gain_b: k_coef * inv_mass[l.b as usize] / w,
                     compliance: if l.stiffness > 0.0 { 1.0 / l.stiffness } else { 0.0 },
                 })
             })

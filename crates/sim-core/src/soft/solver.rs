@@ -39,9 +39,9 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
                 continue;
             }
             let n = d / len;
-            let j = (velocities[b] - velocities[a]).dot(n) * l.bullet_gain;
-            velocities[a] += n * (j * model.inv_mass[a]);
-            velocities[b] -= n * (j * model.inv_mass[b]);
+            let j = (velocities[b] - velocities[a]).dot(n);
+            velocities[a] += n * (j * l.gain_a);
+            velocities[b] -= n * (j * l.gain_b);
         }
     }
     // Re-predict positions with the corrected velocities.
@@ -53,22 +53,22 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
 /// One position iteration over all links.
 #[inline]
 pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
-    let w = &model.inv_mass;
     let x = &mut state.positions;
     match model.desc.stiffness {
         LinkStiffness::Bullet => {
-            // Bullet's PSolve_Links: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST.
+            // Bullet's PSolve_Links: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST,
+            // node i moving by k·w_i·d; the link carries kLST·w_i/(wa + wb) precomputed.
             for l in &model.links {
                 let (a, b) = (l.a as usize, l.b as usize);
                 let d = x[b] - x[a];
                 let len2 = d.length_squared();
-                let rest2 = l.rest * l.rest;
-                let k = (rest2 - len2) / (rest2 + len2) * l.bullet_gain;
-                x[a] -= d * (k * w[a]);
-                x[b] += d * (k * w[b]);
+                let k = (l.rest2 - len2) / (l.rest2 + len2);
+                x[a] -= d * (k * l.gain_a);
+                x[b] += d * (k * l.gain_b);
             }
         }
         LinkStiffness::Physical => {
+            let w = &model.inv_mass;
             let inv_dt2 = 1.0 / (dt * dt);
             let lambdas = &mut state.lambdas;
             for (l, lambda) in model.links.iter().zip(lambdas.iter_mut()) {
