@@ -123,6 +123,8 @@ impl RigidWorld {
         p.normalized_prediction_distance = 0.002;
         p.contact_recycling = false;
         p.warmstart_joints = true;
+        // Per-point Coulomb friction (rapier's default is a simplified manifold-level model).
+        p.friction_model = FrictionModel::Coulomb;
 
         let mut bodies = Vec::with_capacity(model.bodies.len());
         let mut colliders = Vec::new();

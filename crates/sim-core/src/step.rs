@@ -151,8 +151,19 @@ fn stage_sensors(model: &Model, state: &mut State) {
         if !pair.has_any_active_contact() {
             continue;
         }
-        // Contact impulses, unlike joint impulses, are accumulated over the whole step.
-        let impulse = pair.total_impulse() / model.solver.dt;
+        // Normal impulses are accumulated over the whole step. rapier keeps the Coulomb friction
+        // impulse in world space for the last substep only (`warmstart_tangent_world`; its
+        // accumulated `tangent_impulse` stays zero), so it is scaled by the substep count: exact
+        // for steady contact, which is what a force sensor is checked on. The tangent impulse
+        // acts on the first collider, the normal one on the second: hence the opposite signs.
+        let substeps = model.solver.rigid_substeps as f64;
+        let mut impulse = Vector::ZERO;
+        for m in pair.solver_manifolds() {
+            for p in &m.points {
+                impulse += m.data.normal * p.data.impulse - p.data.warmstart_tangent_world * substeps;
+            }
+        }
+        let force = impulse / model.solver.dt;
         let (Some(c1), Some(c2)) = (world.colliders.get(pair.collider1), world.colliders.get(pair.collider2)) else {
             continue;
         };
@@ -160,7 +171,7 @@ fn stage_sensors(model: &Model, state: &mut State) {
             if let Some(parent) = collider.parent()
                 && let Some(idx) = state.rigid.bodies.iter().position(|h| *h == parent)
             {
-                from_rigid[idx] += impulse * sign;
+                from_rigid[idx] += force * sign;
             }
         }
     }

@@ -94,3 +94,32 @@ fn fixed_joint_wrench_carries_the_hanging_weight() {
     assert!((w.force.z - mass * G).abs() < 1e-3 * mass * G, "wrench {:?}", w.force);
     assert!(w.force.x.abs() < 1e-6 && w.force.y.abs() < 1e-6);
 }
+
+#[test]
+fn box_resting_on_an_incline_is_held_by_friction_straight_up() {
+    // A 20° incline with μ = 1 > tan 20°: the box sticks, so normal force + friction = −weight.
+    let mut b = ModelBuilder::new();
+    let tilt = Rotation::from_rotation_x(20f64.to_radians());
+    b.add_body(
+        RigidBodyDesc::fixed("incline")
+            .pose(Pose::from_parts(Vector::ZERO, tilt))
+            .collider(ColliderDesc::cuboid(0.5, 0.5, 0.05).friction(1.0)),
+    );
+    let mass = 0.2;
+    let up = tilt * Vector::Z;
+    let cube = b.add_body(
+        RigidBodyDesc::dynamic("cube")
+            .pose(Pose::from_parts(up * 0.0701, tilt))
+            .collider(ColliderDesc::cuboid(0.02, 0.02, 0.02).friction(1.0))
+            .mass(mass),
+    );
+    let model = b.build().unwrap();
+    let mut s = State::new(&model);
+    step_n(&model, &mut s, 1000).unwrap();
+    let f = s.contact_force(cube);
+    let v = s.body_linear_velocity(cube).length();
+    assert!(v < 1e-3, "the box slides at {v} m/s");
+    // Static equilibrium: the contact force is +m g along world z, to the 0.5 % of the resting case.
+    assert!((f.z - mass * G).abs() < 0.005 * mass * G, "contact force {f:?}");
+    assert!(f.x.abs() < 0.005 * mass * G && f.y.abs() < 0.005 * mass * G, "friction not counted: {f:?}");
+}
