@@ -310,3 +310,24 @@ fn sensor_balances_contact_and_weight_on_a_pinned_cloth() {
         assert!(r.length() <= 0.02 * contact.length(), "{force} N: residual {r}");
     }
 }
+
+#[test]
+fn modelled_sensor_on_the_hanging_tip_adds_its_bias_and_noise() {
+    use psm::sensor_model::SensorModelConfig;
+    let (model, arm) = hanging(0.001);
+    let (sigma, bias) = (0.002, Vector::new(0.0, 0.0, 0.003));
+    let config = SensorModelConfig { noise_std: sigma, bias, cutoff_hz: Some(200.0), seed: 11, ..Default::default() };
+    let mut sensor = JointWrenchSensor::with_model(&arm, &model, config).unwrap();
+    let mut s = State::new(&model);
+    let n = 2000;
+    let mut sum = Vector::ZERO;
+    for _ in 0..n {
+        step(&model, &mut s).unwrap();
+        sum += sensor.update(&s);
+    }
+    let mean = sum / n as f64;
+    let expected = Vector::new(0.0, 0.0, -0.001 * G) + bias;
+    // Noise is added after the filter, so the mean's standard error is σ/√N = 4.5e-5 N; 4 of
+    // them. The tip is at rest from the first step (placed at its joint targets).
+    assert!((mean - expected).abs().max_element() < 4.0 * sigma / (n as f64).sqrt(), "mean {mean}");
+}
