@@ -69,7 +69,8 @@ pub struct JointGains {
 /// reference: yaw "base link-yaw link" P 1470 D 2.94, pitch "yaw link-pitch back link" P 2455
 /// D 4.91, insertion "pitch end link-main insertion link" P 2316 D 4.632. On the 0.226 kg
 /// insertion stage these give ω = √(2316/0.226) ≈ 101 rad/s and damping ratio ≈ 0.10: a 1 mm
-/// step rings for ~0.4 s with ~70 % overshoot, far from the tracking [`default_gains`] deliver.
+/// step overshoots by ~72 % and takes ~0.35 s to settle to 2 % (measured in `tests/arm_sensor.rs`),
+/// far from the tracking [`default_gains`] deliver.
 pub const THESIS_2019_GAINS: [JointGains; 3] = [
     JointGains { stiffness: 1470.0, damping: 2.94, max_force: f64::INFINITY },
     JointGains { stiffness: 2455.0, damping: 4.91, max_force: f64::INFINITY },
@@ -134,7 +135,8 @@ pub struct ProbePsmBuilder {
     /// Coulomb friction coefficient of the tip.
     pub tip_friction: f64,
     /// Whether the arm links (not the tip) are exempt from gravity, as under the dVRK's
-    /// gravity compensation.
+    /// gravity compensation. Without it the PD holds the links' weight with a static error,
+    /// e.g. 0.226 kg·g / 1.45e5 N/m ≈ 15 µm of insertion on a vertical shaft.
     pub gravity_compensation: bool,
 }
 

@@ -1,7 +1,7 @@
 //! The simulated probe PSM, its PD controllers and the joint-wrench force sensor, checked
 //! against forward kinematics, step-response specs and the force balance on the tip.
 
-use psm::arm::{ArmError, ProbePsmBuilder, ProbePsmHandle};
+use psm::arm::{ArmError, JointGains, ProbePsmBuilder, ProbePsmHandle, THESIS_2019_GAINS, default_gains};
 use psm::kinematics::{Isometry3, Point3, ProbePsm, PsmBase};
 use psm::sensor::JointWrenchSensor;
 use sim_core::prelude::*;
@@ -46,22 +46,24 @@ fn simulated_tip_matches_forward_kinematics_at_several_q() {
             let measured = arm.joint_positions(&s, &model);
             let via_joints = fk_world(&arm, measured);
             // The simulated chain and FK of its own joint readings differ only by rapier's
-            // joint-constraint error (allowed linear error 1e-5 normalised, i.e. µm-scale at
-            // this arm's size, corrected every substep): 5 µm bounds it.
-            assert!((tip - via_joints).length() < 5e-6, "{q:?}: tip {tip} vs FK(measured) {via_joints}");
+            // residual joint-constraint error, corrected every substep (~3e-9 m measured);
+            // 1e-7 m bounds it with margin, 5 orders below the tip radius.
+            assert!((tip - via_joints).length() < 1e-7, "{q:?}: tip {tip} vs FK(measured) {via_joints}");
             // Against the commanded q the PD's static error adds in: with the arm's gravity
-            // compensated, only the 1 g tip's weight loads the joints, ~1e-7 m at these gains;
-            // 400 ms is > 40 settling times. 20 µm bounds both.
+            // compensated only the 1 g tip's weight loads the joints, m·g/K = 0.0098/1.45e5 =
+            // 6.8e-8 m on the insertion and ~3e-8 m through yaw/pitch at these lever arms;
+            // 400 ms is > 40 settling times. 2e-7 m bounds the sum.
             let commanded = fk_world(&arm, q);
-            assert!((tip - commanded).length() < 2e-5, "{q:?}: tip {tip} vs FK(target) {commanded}");
+            assert!((tip - commanded).length() < 2e-7, "{q:?}: tip {tip} vs FK(target) {commanded}");
         }
     }
 }
 
-#[test]
-fn insertion_tracks_a_1mm_step_in_10ms_with_little_overshoot() {
+/// Overshoot (fraction of the step) and 2 % settling time (steps) of the insertion after a
+/// 1 mm step of its target, on a vertical arm at rest at q3 = 0.1 m.
+fn insertion_step_response(gains: [JointGains; 3]) -> (f64, usize) {
     let mut b = ModelBuilder::new();
-    let arm = ProbePsmBuilder::new(vertical_base(Vector::new(0.0, 0.0, 0.5))).add_to(&mut b).unwrap();
+    let arm = ProbePsmBuilder::new(vertical_base(Vector::new(0.0, 0.0, 0.5))).gains(gains).add_to(&mut b).unwrap();
     let model = b.build().unwrap();
     let mut s = State::new(&model);
     step_n(&model, &mut s, 200).unwrap();
@@ -70,17 +72,31 @@ fn insertion_tracks_a_1mm_step_in_10ms_with_little_overshoot() {
     arm.set_joint_pos(&mut s, 2, target).unwrap();
     let step_size = target - q0;
     let mut trace = Vec::new();
-    for _ in 0..100 {
+    for _ in 0..1000 {
         step(&model, &mut s).unwrap();
         trace.push(arm.get_joint_pos(&s, &model, 2).unwrap());
     }
     let overshoot = trace.iter().map(|q| (q - target) / step_size).fold(f64::MIN, f64::max);
     let settle = trace.iter().rposition(|q| ((q - target) / step_size).abs() > 0.02).map_or(0, |k| k + 1);
-    eprintln!("1 mm step: q0 {q0:.7}, overshoot {:.2} %, 2 % settling {settle} ms", overshoot * 100.0);
+    (overshoot, settle)
+}
+
+#[test]
+fn insertion_tracks_a_1mm_step_in_10ms_with_little_overshoot() {
+    let (overshoot, settle) = insertion_step_response(default_gains());
+    eprintln!("default gains, 1 mm step: overshoot {:.2} %, 2 % settling {settle} ms", overshoot * 100.0);
     // The spec: ≤ 5 % overshoot, and "tracks in ≤ 10 ms" read as: inside a ±2 % band of the
     // step from 10 ms on (the usual settling-time band).
     assert!(overshoot <= 0.05, "overshoot {overshoot}");
-    assert!(settle <= 10, "settles to 2 % after {settle} steps: {:?}", &trace[..20]);
+    assert!(settle <= 10, "settles to 2 % after {settle} steps");
+}
+
+#[test]
+fn thesis_2019_gains_ring_on_the_same_step() {
+    // What the default gains fix: ζ ≈ 0.1 on the 0.226 kg stage (see THESIS_2019_GAINS).
+    let (overshoot, settle) = insertion_step_response(THESIS_2019_GAINS);
+    eprintln!("2019 gains, 1 mm step: overshoot {:.1} %, 2 % settling {settle} ms", overshoot * 100.0);
+    assert!(overshoot > 0.05 && settle > 10, "overshoot {overshoot}, settling {settle}");
 }
 
 /// A world with one probe PSM whose insertion axis is vertical and whose tip hangs in the air.
