@@ -99,8 +99,9 @@ const INSERTION_AXIAL_INERTIA: f64 = 1e-5;
 /// Default PD gains: critically damped (ζ = 1) second-order responses on the rigid links'
 /// inertias, at ω = 800 rad/s for the insertion (moving mass 0.226 kg: K = m·ω² ≈ 1.45e5 N/m,
 /// D = 2·m·ω ≈ 362 N·s/m; a 1 mm step settles to 2 % in ~5.8/ω ≈ 7 ms) and ω = 200 rad/s for
-/// yaw and pitch on their effective inertias about the RCM (0.33 and 0.21 kg·m² at mid
-/// insertion). No force limit.
+/// yaw and pitch on their effective inertias about the RCM (0.32 and 0.22 kg·m², the rod's
+/// centre of mass taken l_TOOLnew/2 from the RCM; the real offset moves with q3 over 0.24 m,
+/// which changes these inertias by < 6 %). No force limit.
 pub fn default_gains() -> [JointGains; 3] {
     let rod_com = INSERTION_ROD_LENGTH / 2.0;
     let insertion_about_rcm = INSERTION_LINK_MASS * (INSERTION_ROD_LENGTH.powi(2) / 12.0 + rod_com.powi(2));
