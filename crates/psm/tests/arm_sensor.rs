@@ -144,7 +144,10 @@ fn press(model: &Model, s: &mut State, arm: &ProbePsmHandle, force: f64, speeds:
     for _ in 0..30_000 {
         let contact = sensor.ground_truth_contact(s).length();
         filtered += (contact - filtered) * (dt / 0.02);
-        if filtered >= force {
+        // Stop on the filtered force (an impact spike alone must not stop the ramp), or on the raw
+        // force once the filter has caught up halfway (its 20 ms lag would otherwise let a soft
+        // body's force run well past the target).
+        if filtered >= force || (contact >= force && filtered >= 0.5 * force) {
             break;
         }
         target += if contact > 0.0 { touch_speed } else { approach_speed } * dt;
@@ -219,11 +222,9 @@ fn sensor_balances_contact_and_weight_on_a_rigid_cylinder() {
 #[test]
 fn force_balance_closes_at_a_tilted_pose_on_a_rigid_cylinder() {
     let q = [0.0, -20f64.to_radians(), 0.1];
-    // Frictionless: sim-core's rigid ground truth (`contact_forces().from_rigid`) sums rapier's
-    // normal impulses only (`ContactPair::total_impulse`), so with friction its tangential part
-    // is missing from the truth while the joint sensor sees it (0.34 N of 2 N measured at
-    // μ = 0.25). Without friction the truth is complete and the balance must close exactly.
-    let (model, arm) = on_rigid_cylinder(q, 0.0);
+    // With Coulomb friction (μ = 0.25 on the tip): the ground truth carries the normal and the
+    // friction part of the contact, so sensor + contact + weight must close in x, y and z.
+    let (model, arm) = on_rigid_cylinder(q, 0.25);
     let mut s = State::new(&model);
     let (sensor, contact) = press(&model, &mut s, &arm, 2.0, RIGID_SPEEDS);
     assert_pressed("tilted", 2.0, contact);
