@@ -95,6 +95,9 @@ fn joint_builder(j: &JointDesc) -> GenericJoint {
         .local_axis1(j.parent_axis.normalize())
         .local_axis2(j.child_axis.normalize())
         .contacts_enabled(false);
+    if let Some((f1, f2)) = j.frames {
+        b = b.local_frame1(Pose::from_parts(j.parent_anchor, f1)).local_frame2(Pose::from_parts(j.child_anchor, f2));
+    }
     if let Some(axis) = free_axis(j.kind) {
         if let Some(lim) = j.limits {
             b = b.limits(axis, lim);

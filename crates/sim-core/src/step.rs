@@ -85,6 +85,12 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
         for _ in 0..substeps {
             solver::predict(sm, ss, model.solver.gravity, h);
             solver::solve_link_velocities(sm, ss, h);
+            if sm.desc.material.k_mt > 0.0 {
+                // Bullet's predictMotion fits the frame to the predicted positions (updatePose)
+                // right before matching; a frame from the previous step lags by v·dt and turns
+                // kMT into a drag on the whole body.
+                pose_matching::update_frame(sm, ss);
+            }
             pose_matching::apply(sm, ss);
             contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
             for _ in 0..sm.desc.material.piterations {
@@ -92,9 +98,6 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
                 contact::solve(sm, ss, &mut state.buffers);
             }
             solver::finish_velocities(sm, ss, h);
-            if sm.desc.material.k_mt > 0.0 {
-                pose_matching::update_frame(sm, ss);
-            }
             report.node_contacts += state.buffers.nodes.len();
             report.face_contacts += state.buffers.faces.len();
             let colliders = &state.rigid.colliders;

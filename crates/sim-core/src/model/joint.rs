@@ -2,7 +2,7 @@
 
 use super::BodyId;
 use crate::error::ModelError;
-use crate::math::Vector;
+use crate::math::{Rotation, Vector};
 
 /// The kind of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +56,10 @@ pub struct JointDesc {
     pub motor: Option<PdMotor>,
     /// Whether the joint's reaction wrench is read out every step (AMBF `enable feedback`).
     pub feedback: bool,
+    /// Orientations of the joint frames in the parent and child body frames (local X = the
+    /// axis), overriding the minimal-rotation frames built from the axes: they fix the twist
+    /// about the axis, i.e. where position 0 is and what a prismatic or fixed joint holds.
+    pub frames: Option<(Rotation, Rotation)>,
 }
 
 impl JointDesc {
@@ -72,6 +76,7 @@ impl JointDesc {
             limits: None,
             motor: None,
             feedback: false,
+            frames: None,
         }
     }
     /// A revolute joint about `axis` (same axis in both body frames until changed).
@@ -112,6 +117,13 @@ impl JointDesc {
         self.motor = Some(PdMotor { stiffness, damping, max_force, target: 0.0 });
         self
     }
+    /// Sets the full joint frame orientations (parent, child); the axes become their local X.
+    pub fn frames(mut self, parent: Rotation, child: Rotation) -> Self {
+        self.parent_axis = parent * Vector::X;
+        self.child_axis = child * Vector::X;
+        self.frames = Some((parent, child));
+        self
+    }
     /// Enables the reaction-wrench readout.
     pub fn feedback(mut self, on: bool) -> Self {
         self.feedback = on;
@@ -137,6 +149,11 @@ impl JointDesc {
             if !v.is_finite() || v.length() < 1e-9 {
                 return Err(ModelError::new(&owner, field, "must be a finite non-zero vector"));
             }
+        }
+        if let Some((f1, f2)) = self.frames
+            && !(f1.is_finite() && f2.is_finite() && f1.is_normalized() && f2.is_normalized())
+        {
+            return Err(ModelError::new(&owner, "frames", "must be finite unit quaternions"));
         }
         if let Some([lo, hi]) = self.limits
             && !(lo.is_finite() && hi.is_finite() && lo <= hi)

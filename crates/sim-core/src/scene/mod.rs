@@ -40,6 +40,7 @@
 
 mod block;
 mod body;
+pub mod build;
 mod error;
 mod file;
 mod joint;
@@ -51,6 +52,7 @@ mod types;
 mod values;
 mod yaml;
 
+pub use build::{SceneBuild, SceneInfo, build_model};
 pub use error::{AdfWarning, AdfWarningKind, SceneError, SceneErrorKind, SourceLocation};
 pub use file::{DEFAULT_NAMESPACE, parse_adf_file, parse_adf_str};
 pub use launch::{parse_launch, validate_launch};
