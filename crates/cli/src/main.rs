@@ -9,7 +9,7 @@ use std::process::ExitCode;
 /// probesim: a fast, deterministic simulator of a da Vinci PSM probe pressing on rigid and
 /// soft bodies.
 #[derive(Parser)]
-#[command(name = "probesim", version, about, long_about = None, after_help = "Examples:\n  probesim run\n  probesim bench\n  probesim psm fk --probe --q 0 0 0.1")]
+#[command(name = "probesim", version, about, long_about = None, after_help = "Examples:\n  probesim run\n  probesim bench\n  probesim psm fk --probe --q 0 0 0.1\n  probesim scene check PSM_cyl.yaml cyl.yaml\n  probesim run PSM_cyl.yaml cyl.yaml --duration 1")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -23,6 +23,8 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Forward/inverse kinematics of the dVRK PSM and the probe PSM.
     Psm(commands::psm::PsmArgs),
+    /// Check AMBF description (ADF) files: what they build, with warnings.
+    Scene(commands::scene::SceneArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Run(args) => commands::run::run(args, &mut stdout),
         Command::Bench(args) => commands::bench::run(args, &mut stdout),
         Command::Psm(args) => commands::psm::run(args, &mut stdout),
+        Command::Scene(args) => commands::scene::run(args, &mut stdout),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

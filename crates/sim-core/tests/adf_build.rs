@@ -74,7 +74,7 @@ fn cloth_hangs_from_its_fixed_nodes_and_comes_to_rest() {
     simulate(&model, &mut state, 5.0, |t, s| {
         let ke = soft_kinetic_energy(&model, s);
         peak = peak.max(ke);
-        if (t * 1000.0).round() as u64 % 1000 == 0 {
+        if ((t * 1000.0).round() as u64).is_multiple_of(1000) {
             samples.push(ke);
         }
     });

@@ -3,3 +3,4 @@
 pub mod bench;
 pub mod psm;
 pub mod run;
+pub mod scene;

@@ -3,15 +3,19 @@
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sim_core::scenes;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `probesim run`.
 #[derive(clap::Args)]
 #[command(
     after_help = "Examples:\n  probesim run                     # built-in 9x9x5 thesis sponge, probe pressing at 2 N\n  \
-probesim run --scene cloth --duration 5"
+probesim run --scene cloth --duration 5\n  \
+probesim run PSM_cyl.yaml cyl.yaml --duration 1  # AMBF description files, loaded together"
 )]
 pub struct RunArgs {
+    /// AMBF description (ADF) files to simulate together instead of a built-in scene.
+    files: Vec<PathBuf>,
     /// Simulated time (s).
     #[arg(long, default_value_t = 2.0)]
     duration: f64,
@@ -24,6 +28,9 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError> {
     if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 1e5) {
         return Err(CliError::Usage(format!("--duration must be in (0, 1e5] s, got {}", args.duration)));
+    }
+    if !args.files.is_empty() {
+        return super::scene::run_files(&args.files, args.duration, out);
     }
     let scene = match args.scene.as_str() {
         "sponge" => scenes::default_sponge(),

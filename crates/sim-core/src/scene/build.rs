@@ -504,6 +504,7 @@ fn collision_masks(files: &[AdfFile], warnings: &mut Vec<String>) -> Vec<Vec<u32
     files
         .iter()
         .map(|file| {
+            let mut file_warned = false;
             file.bodies
                 .iter()
                 .map(|b| {
@@ -522,8 +523,14 @@ fn collision_masks(files: &[AdfFile], warnings: &mut Vec<String>) -> Vec<Vec<u32
                     }
                     match free.next() {
                         Some(bit) => {
-                            if !b.collision_groups.is_empty() {
-                                warn(b, "`ignore inter-collision` gives this body its own group; its `collision groups` are not used".into());
+                            if !b.collision_groups.is_empty() && !file_warned {
+                                file_warned = true;
+                                warn(
+                                    b,
+                                    "`ignore inter-collision` gives each body of this file its own collision \
+                                     group; their `collision groups` are not used"
+                                        .into(),
+                                );
                             }
                             1 << bit
                         }
