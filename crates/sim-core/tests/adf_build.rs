@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use sim_core::math::Vector;
+use sim_core::mesh::load_mesh;
 use sim_core::model::{BodyId, ColliderDesc, RigidBodyDesc, SoftBodyId};
 use sim_core::scene::{SceneBuild, SceneErrorKind, build_model, parse_adf_str, parse_launch, validate_launch};
 use sim_core::{Model, State, step};
@@ -52,9 +53,13 @@ fn every_object_file_builds() {
         let listed_soft = files[0].header.soft_body_blocks.len();
         assert_eq!((info.rigid_bodies, info.soft_bodies), (listed_rigid, listed_soft), "{name}");
         assert_eq!(info.nodes, model.num_nodes(), "{name}");
-        if listed_soft > 0 {
-            // Nodes are the welded mesh's vertices: fewer than the file's triangle corners.
-            assert!(info.nodes > 0 && info.links >= info.nodes, "{name}: {info:?}");
+        if let Some(soft) = files[0].soft_bodies.first() {
+            // Nodes are the mesh's vertices after duplicate removal: STL and OBJ/3DS store a
+            // vertex per triangle corner (or per seam), so there are fewer nodes than corners.
+            let raw = load_mesh(&soft.mesh.path).unwrap();
+            assert!(info.nodes > 0 && info.nodes < 3 * raw.triangles.len(), "{name}: {info:?}");
+            // A triangulated surface has about three edges per vertex (Euler: E = 3V − 6 closed).
+            assert!(info.links >= info.nodes, "{name}: {info:?}");
         }
     }
 }
@@ -220,4 +225,34 @@ fn model_errors_point_at_the_body_block() {
     assert_eq!((loc.line, loc.column), (block_line, 1), "{err}");
     assert_eq!(err.key_path.as_deref(), Some("BODY Cyl02.restitution"));
     assert!(err.to_string().starts_with(&format!("{}:{block_line}:1: ", path.display())), "{err}");
+}
+
+#[test]
+fn names_repeated_across_namespaces_are_namespaced() {
+    let path = object("sponge_default.yaml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let other = text.replace("namespace: /ambf/env/cheese/", "namespace: /ambf/env/cheese2/");
+    assert_ne!(other, text);
+    let mut files = vec![parse_adf_str(&text, &path).unwrap(), parse_adf_str(&other, &path).unwrap()];
+    validate_launch(&mut files).unwrap();
+    let (model, info) = build_model(&files).unwrap();
+    assert_eq!(info.soft_bodies, 2);
+    assert!(model.soft_body("/ambf/env/cheese/Cheese").is_some());
+    assert!(model.soft_body("/ambf/env/cheese2/Cheese").is_some());
+}
+
+#[test]
+fn header_gravity_reaches_the_solver() {
+    let path = object("sponge_default.yaml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let weightless = text.replace("joints: []", "joints: []\ngravity: {x: 0.0, y: 0.0, z: 0.0}");
+    let mut files = vec![parse_adf_str(&weightless, &path).unwrap()];
+    validate_launch(&mut files).unwrap();
+    let (model, _) = build_model(&files).unwrap();
+    assert_eq!(model.solver.gravity, Vector::ZERO);
+    let mut state = State::new(&model);
+    let c0 = soft_com(&model, &state);
+    simulate(&model, &mut state, 0.5, |_, _| {});
+    // Nothing acts on a sponge at rest in its rest shape without gravity; only round-off moves it.
+    assert!((soft_com(&model, &state) - c0).length() < 1e-9);
 }

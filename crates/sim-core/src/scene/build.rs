@@ -47,7 +47,8 @@
 //!   maps one to one onto [`SoftMaterial`] (Bullet names), `bending constraint` ≥ 2 adds the
 //!   distance-2 bending links (Bullet's only common setting; larger distances are approximated
 //!   by 2 with a warning), and `collision margin` is the contact margin. Clusters, flags and the
-//!   soft body's inertial offset are not simulated.
+//!   soft body's inertial offset are not simulated; `randomize constraints` is not needed (links are
+//!   solved in a fixed order, deterministically).
 //! - **World.** Gravity comes from the first file whose header sets it (default −9.81 m/s² on Z).
 //! - **Names.** ADF `name`s are kept; a name used in several namespaces is prefixed with its
 //!   namespace (`/ambf/env/psm/base link`) so that every model name is unique.
