@@ -256,3 +256,41 @@ fn header_gravity_reaches_the_solver() {
     // Nothing acts on a sponge at rest in its rest shape without gravity; only round-off moves it.
     assert!((soft_com(&model, &state) - c0).length() < 1e-9);
 }
+
+#[test]
+fn primitive_shapes_are_scaled_and_a_box_rests_on_a_plane() {
+    let text = "\
+bodies: [BODY ground, BODY brick]
+joints: []
+BODY ground:
+  name: ground
+  mass: 0.0
+  shape: plane
+  geometry: {normal: {x: 0, y: 0, z: 1}, offset: 0}
+BODY brick:
+  name: brick
+  mass: 1.0
+  scale: 2.0
+  shape: box
+  geometry: {x: 0.1, y: 0.2, z: 0.3}
+  location:
+    position: {x: 0.0, y: 0.0, z: 0.32}
+    orientation: {r: 0.0, p: 0.0, y: 0.0}
+";
+    let path = object("in-memory shapes.yaml");
+    let mut files = vec![parse_adf_str(text, &path).unwrap()];
+    validate_launch(&mut files).unwrap();
+    let (model, _) = build_model(&files).unwrap();
+    let brick = model.body("brick").unwrap();
+    let desc = &model.bodies[brick.0];
+    assert_eq!(desc.colliders[0].shape, sim_core::model::Shape::Box { half_extents: Vector::new(0.1, 0.2, 0.3) });
+    // Bullet's box inertia m/12·(b² + c²) with the scaled full extents 0.2 × 0.4 × 0.6 m.
+    let expected = Vector::new(0.16 + 0.36, 0.04 + 0.36, 0.04 + 0.16) / 12.0;
+    assert!((desc.inertia.unwrap() - expected).length() < 1e-15, "{:?}", desc.inertia);
+    let mut state = State::new(&model);
+    simulate(&model, &mut state, 1.5, |_, _| {});
+    let z = state.body_pose(brick).translation.z;
+    // Resting on the plane, its centre is half its scaled height (0.3 m) up, within rapier's
+    // allowed penetration (1e-5 m) and the 1 kHz contact spring's sag g/ω² ≈ 2.5e-7 m: 1e-4 m.
+    assert!((z - 0.3).abs() < 1e-4, "brick centre at {z} m");
+}
