@@ -8,6 +8,10 @@ pub enum CliError {
     /// Bad input from the user: bad arguments, unreachable target, invalid scene (exit 2).
     #[error("{0}")]
     Usage(String),
+    /// Bad input located in a file: printed as is, `FILE:LINE:COL: message` (exit 2), so editors
+    /// and CI log parsers can jump to it.
+    #[error("{0}")]
+    Located(String),
     /// The simulation failed while running (diverged, I/O on outputs) (exit 1).
     #[error("{0}")]
     Runtime(String),
@@ -17,7 +21,7 @@ impl CliError {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> ExitCode {
         match self {
-            CliError::Usage(_) => ExitCode::from(2),
+            CliError::Usage(_) | CliError::Located(_) => ExitCode::from(2),
             CliError::Runtime(_) => ExitCode::from(1),
         }
     }

@@ -38,6 +38,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(error::CliError::Located(line)) => {
+            eprintln!("{line}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("probesim: {e}");
             e.exit_code()
