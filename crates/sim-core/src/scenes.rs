@@ -85,7 +85,7 @@ pub fn sponge_lattice(counts: [usize; 3]) -> Result<BuiltinScene, ModelError> {
 pub fn cloth(n: usize) -> Result<BuiltinScene, ModelError> {
     let mut b = ModelBuilder::new();
     let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [n, n], 0.05)
-        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, ..SoftMaterial::default() });
+        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, piterations: 4, ..SoftMaterial::default() });
     let soft = b.add_soft_body(cloth);
     let probe = probe(&mut b, Vector::new(0.004, 0.003, 0.1 + PROBE_RADIUS + 0.002));
     Ok(BuiltinScene {
