@@ -1,0 +1,427 @@
+#!/usr/bin/env python3
+"""Generates probesim's built-in ADF assets (YAML descriptions, binary STL meshes, launch lists).
+
+Usage: python3 scripts/gen_assets.py [--out DIR]   (default DIR: assets/ next to this script)
+
+Standard library only. The output is deterministic: numbers are written with Python's shortest
+round-trip repr, meshes as little-endian float32 binary STL with a fixed header, files in a
+fixed order, so rerunning gives byte-identical files (checked by
+crates/sim-core/tests/builtin_assets.rs).
+
+World frame: Z up, metres; the table top is the plane z = 0.
+"""
+
+import argparse
+import math
+import os
+import struct
+
+# --- Probe PSM geometry and gains (mirrors crates/psm/src/arm.rs and kinematics) -------------
+L_RCC = 0.4318  # dVRK remote-centre-to-instrument-holder distance (m)
+L_TOOL = 0.4162  # dVRK tool length (m)
+PROBE_TIP_OFFSET = 0.04  # the probe's extra length (m)
+L_TOOL_NEW = L_TOOL + PROBE_TIP_OFFSET  # l_TOOLnew, holder to ball centre (m)
+TIP_BELOW_INSERTION_FRAME = L_TOOL_NEW - L_RCC  # ball_distance(0) = 0.0244 m
+TIP_RADIUS = 0.0075  # thesis tip_ball radius (m)
+TIP_MASS = 0.001  # thesis tip_ball mass (kg)
+YAW_LINK_MASS = 1.47
+PITCH_LINK_MASS = 0.985 + 0.446 + 2.091 + 0.178 + 0.074  # the five parallelogram links, lumped
+INSERTION_LINK_MASS = 0.225
+YAW_LINK_INERTIA = 0.1
+PITCH_LINK_INERTIA = 0.2
+INSERTION_AXIAL_INERTIA = 1e-5
+HOME_Q = (0.0, 0.0, 0.1)  # the home pose the file describes (yaw rad, pitch rad, insertion m)
+DVRK_LIMITS = ((-1.588, 1.588), (-0.925, 0.925), (0.0, 0.24))
+TIP_HOME_Z = 0.12  # ball centre at home: above every built-in object (m)
+RCM = (0.0, 0.0, TIP_HOME_Z + TIP_BELOW_INSERTION_FRAME + HOME_Q[2])
+
+# --- Objects ---------------------------------------------------------------------------------
+TABLE_SIZE = (0.6, 0.6, 0.02)
+SPONGE_SIZE = (0.1, 0.1, 0.05)  # thesis sponge, 10 x 10 x 5 cm
+SPONGE_MASS = 0.1
+SPONGE_GAP = 0.001  # the sponge starts 1 mm above the table top
+SPONGE_CONFIG = [("kLST", 0.7), ("kDP", 0.001), ("kDF", 10.0), ("kMT", 0.0001)]  # Cheese
+CLOTH_SIDE = 0.3
+CLOTH_NODES = 17  # per side, as the thesis's aim-cloth2 (17 x 17 = 289 nodes)
+CLOTH_HEIGHT = 0.1
+CLOTH_MASS = 0.05
+CLOTH_CONFIG = [("kLST", 1.0), ("kDP", 0.01)]
+CYLINDER_RADIUS = 0.04
+CYLINDER_HEIGHT = 0.05  # at its axis
+CYLINDER_TILT_DEG = 3.0  # top inclined about Y, like the thesis's Cyl02
+CYLINDER_SEGMENTS = 48
+
+
+def fmt(x):
+    """Rounded to 12 decimals (far below float32 mesh precision and Blender's 3 decimals), then the
+    shortest round-trip decimal; -0.0 is written as 0.0."""
+    x = round(float(x), 12)
+    if x == 0.0:
+        x = 0.0
+    return repr(x)
+
+
+def xyz(v):
+    return "{x: %s, y: %s, z: %s}" % tuple(fmt(c) for c in v)
+
+
+def location(position, rpy=(0.0, 0.0, 0.0)):
+    return [
+        "  location:",
+        "    position: " + xyz(position),
+        "    orientation: {r: %s, p: %s, y: %s}" % tuple(fmt(a) for a in rpy),
+    ]
+
+
+# --- Meshes ----------------------------------------------------------------------------------
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def binary_stl(triangles, title):
+    """Binary STL bytes of `triangles` (lists of three (x, y, z) corners, counter-clockwise)."""
+    header = ("probesim gen_assets.py: " + title).encode("ascii")[:80].ljust(80, b" ")
+    out = [header, struct.pack("<I", len(triangles))]
+    for a, b, c in triangles:
+        n = cross(sub(b, a), sub(c, a))
+        length = math.sqrt(n[0] ** 2 + n[1] ** 2 + n[2] ** 2) or 1.0
+        out.append(struct.pack("<3f", *(k / length for k in n)))
+        for p in (a, b, c):
+            out.append(struct.pack("<3f", *p))
+        out.append(struct.pack("<H", 0))
+    return b"".join(out)
+
+
+def f32(v):
+    """Rounds a point to float32 as the STL stores it, so welded node positions are exact."""
+    return tuple(struct.unpack("<3f", struct.pack("<3f", *v)))
+
+
+def box_triangles(lo, hi, divisions):
+    """Closed surface of the box [lo, hi] with each face a grid of divisions[i] cells per axis,
+    outward-facing; shared edge vertices are computed from the same grid so they weld exactly."""
+
+    def point(i, j, k):
+        return tuple(lo[a] + (hi[a] - lo[a]) * (idx / divisions[a]) for a, idx in enumerate((i, j, k)))
+
+    tris = []
+    n = divisions
+    # For each axis a and side s, the face grid spans the two other axes (u, v) with u x v
+    # pointing outwards for s = 1 (and reversed for s = 0).
+    for a, (u, v) in ((0, (1, 2)), (1, (2, 0)), (2, (0, 1))):
+        for side in (0, 1):
+            for i in range(n[u]):
+                for j in range(n[v]):
+
+                    def corner(di, dj):
+                        idx = [0, 0, 0]
+                        idx[a] = side * n[a]
+                        idx[u] = i + di
+                        idx[v] = j + dj
+                        return point(*idx)
+
+                    p00, p10, p11, p01 = corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)
+                    if side == 1:
+                        tris += [(p00, p10, p11), (p00, p11, p01)]
+                    else:
+                        tris += [(p00, p11, p10), (p00, p01, p11)]
+    return tris
+
+
+def cloth_triangles(n, side):
+    """An n x n node grid of side `side` at z = 0 (normals +Z), and the welded node index
+    (first appearance in triangle order, as the loader numbers nodes) of each grid point."""
+    pts = [[f32((-side / 2 + side * i / (n - 1), -side / 2 + side * j / (n - 1), 0.0)) for j in range(n)] for i in range(n)]
+    tris, order = [], {}
+    for i in range(n - 1):
+        for j in range(n - 1):
+            quad = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)]
+            for t in ((quad[0], quad[1], quad[2]), (quad[0], quad[2], quad[3])):
+                for g in t:
+                    order.setdefault(g, len(order))
+                tris.append(tuple(pts[g[0]][g[1]] for g in t))
+    return tris, order
+
+
+def cylinder_triangles(radius, height, tilt_deg, segments):
+    """Closed cylinder on z = 0 whose top is the plane z = height + x tan(tilt)."""
+    slope = math.tan(math.radians(tilt_deg))
+    ring = [(radius * math.cos(2 * math.pi * k / segments), radius * math.sin(2 * math.pi * k / segments)) for k in range(segments)]
+    bottom = [(x, y, 0.0) for x, y in ring]
+    top = [(x, y, height + x * slope) for x, y in ring]
+    cb, ct = (0.0, 0.0, 0.0), (0.0, 0.0, height)
+    tris = []
+    for k in range(segments):
+        m = (k + 1) % segments
+        tris += [(bottom[k], bottom[m], top[m]), (bottom[k], top[m], top[k])]
+        tris.append((ct, top[k], top[m]))
+        tris.append((cb, bottom[m], bottom[k]))
+    return tris
+
+
+def cuboid_triangles(lo, hi):
+    return box_triangles(lo, hi, (1, 1, 1))
+
+
+# --- YAML files ------------------------------------------------------------------------------
+HEADER = "# Generated by scripts/gen_assets.py; do not edit, rerun the script.\n"
+
+
+def table_yaml():
+    sx, sy, sz = TABLE_SIZE
+    lines = [
+        "bodies: [BODY table]",
+        "joints: []",
+        "namespace: /ambf/env/world/",
+        "BODY table:",
+        "  name: table",
+        "  mass: 0.0",
+        "  shape: box",
+        "  geometry: {x: %s, y: %s, z: %s}" % (fmt(sx), fmt(sy), fmt(sz)),
+        *location((0.0, 0.0, -sz / 2)),
+        "  friction: {rolling: 0.0, static: 0.5}",
+        "  restitution: 0.0",
+    ]
+    return HEADER + "# Static table, top face at z = 0.\n" + "\n".join(lines) + "\n"
+
+
+def cylinder_yaml():
+    lines = [
+        "bodies: [BODY cylinder_inclined]",
+        "joints: []",
+        "high resolution path: ./meshes/",
+        "low resolution path: ./meshes/",
+        "namespace: /ambf/env/",
+        "BODY cylinder_inclined:",
+        "  name: cylinder_inclined",
+        "  mesh: cylinder_inclined.STL",
+        "  mass: 0.0",
+        "  collision margin: 0.001",
+        *location((0.0, 0.0, 0.0)),
+        "  friction: {rolling: 0.0, static: 0.5}",
+        "  restitution: 0.0",
+    ]
+    comment = "# Static cylinder (r %s m) standing on the table, top inclined %s deg about Y (thesis Cyl02).\n" % (
+        fmt(CYLINDER_RADIUS),
+        fmt(CYLINDER_TILT_DEG),
+    )
+    return HEADER + comment + "\n".join(lines) + "\n"
+
+
+def soft_yaml(block, name, mesh, mass, position, config, comment):
+    cfg = ["  config:"] + ["    %s: %s" % (k, v if isinstance(v, str) else fmt(v)) for k, v in config]
+    lines = [
+        "soft bodies: [BODY %s]" % block,
+        "joints: []",
+        "high resolution path: ./meshes/",
+        "low resolution path: ./meshes/",
+        "namespace: /ambf/env/%s/" % name,
+        "BODY %s:" % block,
+        "  name: %s" % name,
+        "  mesh: %s" % mesh,
+        "  mass: %s" % fmt(mass),
+        "  collision margin: 0.001",
+        *location(position),
+        *cfg,
+    ]
+    return HEADER + comment + "\n".join(lines) + "\n"
+
+
+def default_gains():
+    """arm.rs default_gains(): critically damped PD at 200 rad/s (yaw, pitch) and 800 rad/s
+    (insertion) on the links' inertias about the RCM."""
+    rod_com = L_TOOL_NEW / 2.0
+    insertion_about_rcm = INSERTION_LINK_MASS * (L_TOOL_NEW**2 / 12.0 + rod_com**2)
+    pitch = PITCH_LINK_INERTIA + insertion_about_rcm
+    yaw = YAW_LINK_INERTIA + pitch
+    m3 = INSERTION_LINK_MASS + TIP_MASS
+
+    def pd(inertia, omega):
+        return (inertia * omega * omega, 2.0 * inertia * omega)
+
+    return [pd(yaw, 200.0), pd(pitch, 200.0), pd(m3, 800.0)]
+
+
+def psm_yaml():
+    rx, ry, rz = RCM
+    insertion_z = rz - HOME_Q[2]
+    tip_z = insertion_z - TIP_BELOW_INSERTION_FRAME
+    transverse = INSERTION_LINK_MASS * L_TOOL_NEW**2 / 12.0
+    rod_com = (-TIP_BELOW_INSERTION_FRAME + L_RCC) / 2.0
+    gains = default_gains()
+    out = [
+        HEADER,
+        "# The probe PSM as a serial chain (see crates/psm/src/arm.rs): static RCM body, outer yaw\n"
+        "# (about -Y through the RCM), outer pitch (about -X), insertion (along -Z, the shaft) and the\n"
+        "# 7.5 mm, 1 g tip_ball welded by a fixed joint with feedback (the force sensor). Described at\n"
+        "# q = (%s, %s, %s m), shaft vertical, ball centre at z = %s m: that pose is joint position 0,\n"
+        "# so the joint limits below are the dVRK limits minus the home q. Gains: arm.rs default_gains().\n"
+        % (fmt(HOME_Q[0]), fmt(HOME_Q[1]), fmt(HOME_Q[2]), fmt(TIP_HOME_Z)),
+    ]
+    bodies = ["rcm", "yaw link", "pitch link", "main insertion link", "tip_ball"]
+    joints = ["rcm-yaw link", "yaw link-pitch link", "pitch link-main insertion link", "main insertion link-tip_ball"]
+    out.append("bodies: [%s]\n" % ", ".join("BODY " + b for b in bodies))
+    out.append("joints: [%s]\n" % ", ".join("JOINT " + j for j in joints))
+    out.append("high resolution path: ./meshes/\nlow resolution path: ./meshes/\n")
+    # The links overlap at the RCM; they must not collide with each other, only with other files.
+    out.append("ignore inter-collision: true\nnamespace: /ambf/env/psm/\n")
+
+    def body(name, mass, pos, extra):
+        lines = ["BODY %s:" % name, "  name: %s" % name, "  mass: %s" % fmt(mass), *location(pos), *extra]
+        lines += ["  damping: {angular: 0.0, linear: 0.0}", "  friction: {rolling: 0.0, static: 0.5}", "  restitution: 0.0"]
+        out.append("\n".join(lines) + "\n")
+
+    def inertia(i):
+        return "  inertia: {ix: %s, iy: %s, iz: %s}" % tuple(fmt(c) for c in i)
+
+    def offset(p):
+        return ["  inertial offset:", "    position: " + xyz(p), "    orientation: {r: 0.0, p: 0.0, y: 0.0}"]
+
+    body("rcm", 0.0, RCM, ["  mesh: psm_rcm.STL"])
+    body("yaw link", YAW_LINK_MASS, RCM, ["  mesh: psm_yaw_link.STL", inertia([YAW_LINK_INERTIA] * 3), *offset((0, 0, 0))])
+    body("pitch link", PITCH_LINK_MASS, RCM, ["  mesh: psm_pitch_link.STL", inertia([PITCH_LINK_INERTIA] * 3), *offset((0, 0, 0))])
+    body(
+        "main insertion link",
+        INSERTION_LINK_MASS,
+        (rx, ry, insertion_z),
+        ["  mesh: psm_main_insertion_link.STL", inertia((transverse, transverse, INSERTION_AXIAL_INERTIA)), *offset((0, 0, rod_com))],
+    )
+    body(
+        "tip_ball",
+        TIP_MASS,
+        (rx, ry, tip_z),
+        ["  shape: sphere", "  geometry: {radius: %s}" % fmt(TIP_RADIUS)],
+    )
+
+    def joint(name, parent, child, axis, ppivot, cpivot, kind, limits=None, gains_=None, feedback=False):
+        lines = [
+            "JOINT %s:" % name,
+            "  name: %s" % name,
+            "  parent: BODY %s" % parent,
+            "  child: BODY %s" % child,
+            "  parent axis: " + xyz(axis),
+            "  parent pivot: " + xyz(ppivot),
+            "  child axis: " + xyz(axis),
+            "  child pivot: " + xyz(cpivot),
+            "  type: %s" % kind,
+        ]
+        if limits:
+            lines.append("  joint limits: {low: %s, high: %s}" % (fmt(limits[0]), fmt(limits[1])))
+        if gains_:
+            lines.append("  controller: {P: %s, I: 0.0, D: %s}" % (fmt(gains_[0]), fmt(gains_[1])))
+        if feedback:
+            lines.append("  enable feedback: true")
+        out.append("\n".join(lines) + "\n")
+
+    def rel(i):
+        return (DVRK_LIMITS[i][0] - HOME_Q[i], DVRK_LIMITS[i][1] - HOME_Q[i])
+
+    zero = (0.0, 0.0, 0.0)
+    joint("rcm-yaw link", "rcm", "yaw link", (0, -1, 0), zero, zero, "revolute", rel(0), gains[0])
+    joint("yaw link-pitch link", "yaw link", "pitch link", (-1, 0, 0), zero, zero, "revolute", rel(1), gains[1])
+    joint(
+        "pitch link-main insertion link",
+        "pitch link",
+        "main insertion link",
+        (0, 0, -1),
+        zero,
+        (0.0, 0.0, HOME_Q[2]),
+        "prismatic",
+        rel(2),
+        gains[2],
+    )
+    joint(
+        "main insertion link-tip_ball",
+        "main insertion link",
+        "tip_ball",
+        (0, 0, -1),
+        (0.0, 0.0, -TIP_BELOW_INSERTION_FRAME),
+        zero,
+        "fixed",
+        feedback=True,
+    )
+    return "".join(out)
+
+
+def psm_meshes():
+    shaft = 0.0042  # half of the 8.4 mm shaft
+    # The rod ends 1 mm above the ball's top so that only the ball touches what it presses.
+    rod_bottom = -TIP_BELOW_INSERTION_FRAME + TIP_RADIUS + 0.001
+    return {
+        "psm_rcm.STL": cuboid_triangles((-0.02, -0.02, -0.02), (0.02, 0.02, 0.02)),
+        "psm_yaw_link.STL": cuboid_triangles((-0.03, -0.03, 0.03), (0.03, 0.03, 0.09)),
+        "psm_pitch_link.STL": cuboid_triangles((-0.02, 0.03, -0.01), (0.02, 0.09, 0.05)),
+        "psm_main_insertion_link.STL": cuboid_triangles((-shaft, -shaft, rod_bottom), (shaft, shaft, L_RCC)),
+    }
+
+
+def files():
+    """Every output file as (relative path, bytes), in a fixed order."""
+    out = []
+
+    def text(path, s):
+        out.append((path, s.encode("utf-8")))
+
+    text("world/table.yaml", table_yaml())
+    text("psm/probe_psm.yaml", psm_yaml())
+    for name, tris in psm_meshes().items():
+        out.append(("psm/meshes/" + name, binary_stl(tris, name)))
+
+    text("bodies/cylinder_inclined.yaml", cylinder_yaml())
+    cyl = cylinder_triangles(CYLINDER_RADIUS, CYLINDER_HEIGHT, CYLINDER_TILT_DEG, CYLINDER_SEGMENTS)
+    out.append(("bodies/meshes/cylinder_inclined.STL", binary_stl(cyl, "cylinder_inclined")))
+
+    sx, sy, sz = SPONGE_SIZE
+    lo, hi = (-sx / 2, -sy / 2, 0.0), (sx / 2, sy / 2, sz)
+    for variant, divisions in (("coarse", (4, 4, 2)), ("refined", (10, 10, 5))):
+        mesh = "sponge_%s.STL" % variant
+        comment = "# Thesis sponge (10 x 10 x 5 cm, Cheese's Bullet config), closed surface of %dx%dx%d cells,\n" % divisions
+        comment += "# resting 1 mm above the table top.\n"
+        text(
+            "bodies/sponge_%s.yaml" % variant,
+            soft_yaml("sponge", "sponge", mesh, SPONGE_MASS, (0.0, 0.0, SPONGE_GAP), SPONGE_CONFIG, comment),
+        )
+        out.append(("bodies/meshes/" + mesh, binary_stl(box_triangles(lo, hi, divisions), mesh)))
+
+    tris, order = cloth_triangles(CLOTH_NODES, CLOTH_SIDE)
+    n = CLOTH_NODES - 1
+    corners = sorted(order[c] for c in ((0, 0), (n, 0), (n, n), (0, n)))
+    config = CLOTH_CONFIG + [("fixed nodes", "[%s]" % ", ".join(str(c) for c in corners))]
+    comment = "# %d x %d node cloth, %s m square, pinned at its four corner nodes.\n" % (
+        CLOTH_NODES,
+        CLOTH_NODES,
+        fmt(CLOTH_SIDE),
+    )
+    text("bodies/cloth.yaml", soft_yaml("cloth", "cloth", "cloth.STL", CLOTH_MASS, (0.0, 0.0, CLOTH_HEIGHT), config, comment))
+    out.append(("bodies/meshes/cloth.STL", binary_stl(tris, "cloth")))
+
+    scenes = {
+        "cylinder": ["../world/table.yaml", "../bodies/cylinder_inclined.yaml", "../psm/probe_psm.yaml"],
+        "sponge": ["../world/table.yaml", "../bodies/sponge_coarse.yaml", "../psm/probe_psm.yaml"],
+        "sponge_refined": ["../world/table.yaml", "../bodies/sponge_refined.yaml", "../psm/probe_psm.yaml"],
+        "cloth": ["../bodies/cloth.yaml", "../psm/probe_psm.yaml"],
+    }
+    for name, paths in scenes.items():
+        body = "# Launch list: ADF files of one scene, relative to this file, in load order.\n"
+        text("scenes/%s.txt" % name, body + "\n".join(paths) + "\n")
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    here = os.path.dirname(os.path.abspath(__file__))
+    parser.add_argument("--out", default=os.path.join(here, "..", "assets"), help="output directory")
+    args = parser.parse_args()
+    for path, data in files():
+        full = os.path.join(args.out, path)
+        os.makedirs(os.path.dirname(full), exist_ok=True)
+        with open(full, "wb") as f:
+            f.write(data)
+
+
+if __name__ == "__main__":
+    main()
