@@ -40,7 +40,10 @@ TABLE_SIZE = (0.6, 0.6, 0.02)
 SPONGE_SIZE = (0.1, 0.1, 0.05)  # thesis sponge, 10 x 10 x 5 cm
 SPONGE_MASS = 0.1
 SPONGE_GAP = 0.001  # the sponge starts 1 mm above the table top
-SPONGE_CONFIG = [("kLST", 0.7), ("kDP", 0.001), ("kDF", 10.0), ("kMT", 0.0001)]  # Cheese
+# Cheese's Bullet config, plus Bullet's distance-2 bending links: a surface mesh with edge links
+# only has no resistance to folding, and the refined box folds flat under its own weight (its
+# centre of mass fell from 26 to 5 mm in 2 s without them; 25 mm with them).
+SPONGE_CONFIG = [("kLST", 0.7), ("kDP", 0.001), ("kDF", 10.0), ("kMT", 0.0001), ("bending constraint", "2")]
 CLOTH_SIDE = 0.3
 CLOTH_NODES = 17  # per side, as the thesis's aim-cloth2 (17 x 17 = 289 nodes)
 CLOTH_HEIGHT = 0.1
@@ -379,8 +382,9 @@ def files():
     lo, hi = (-sx / 2, -sy / 2, 0.0), (sx / 2, sy / 2, sz)
     for variant, divisions in (("coarse", (4, 4, 2)), ("refined", (10, 10, 5))):
         mesh = "sponge_%s.STL" % variant
-        comment = "# Thesis sponge (10 x 10 x 5 cm, Cheese's Bullet config), closed surface of %dx%dx%d cells,\n" % divisions
-        comment += "# resting 1 mm above the table top.\n"
+        comment = "# Thesis sponge (10 x 10 x 5 cm, Cheese's Bullet config + bending links), closed surface of\n"
+        comment += "# %dx%dx%d cells, " % divisions
+        comment += "starting 1 mm above the table top.\n"
         text(
             "bodies/sponge_%s.yaml" % variant,
             soft_yaml("sponge", "sponge", mesh, SPONGE_MASS, (0.0, 0.0, SPONGE_GAP), SPONGE_CONFIG, comment),

@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use sim_core::math::Vector;
-use sim_core::model::{BodyId, SoftBodyId};
+use sim_core::mesh::load_mesh;
+use sim_core::model::{BodyId, JointKind, Shape, SoftBodyId};
 use sim_core::scene::{build_model, parse_launch};
 use sim_core::{Model, State, step};
 
@@ -86,7 +87,12 @@ fn generator_reproduces_the_committed_assets() {
 fn every_launch_list_builds() {
     for scene in SCENES {
         let model = build(&launch_list(scene));
-        println!("{scene}: {} bodies, {} soft, {} joints", model.bodies.len(), model.soft_bodies.len(), model.joints.len());
+        println!(
+            "{scene}: {} bodies, {} soft, {} joints",
+            model.bodies.len(),
+            model.soft_bodies.len(),
+            model.joints.len()
+        );
         // Each scene has the five-body probe PSM with its four joints, one of them the sensor.
         assert!(model.body("tip_ball").is_some(), "{scene}");
         assert_eq!(model.joints.len(), 4, "{scene}");
@@ -97,6 +103,11 @@ fn every_launch_list_builds() {
 fn soft_ke(model: &Model, s: &State) -> f64 {
     s.soft_body(SoftBodyId(0)).kinetic_energy(&model.soft_bodies[0])
 }
+
+/// The sponges start 1 mm above the table top (z = 0) with their centre of mass at mid-height.
+const SPONGE_START_COM_Z: f64 = 0.001 + 0.025;
+/// Collision margin of the generated soft bodies (m).
+const MARGIN: f64 = 0.001;
 
 fn sponge_settles(scene: &str) {
     let model = build(&launch_list(scene));
@@ -112,7 +123,20 @@ fn sponge_settles(scene: &str) {
     let nodes = &state.soft_body(SoftBodyId(0)).positions;
     let lowest = nodes.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     let com = state.soft_body(SoftBodyId(0)).center_of_mass(&model.soft_bodies[0]);
-    println!("{scene}: KE peak {peak:.3e}, late max {late_max:.3e}, lowest node {lowest:.5}, com {com:?}");
+    println!("{scene}: KE peak {peak:.3e} J, last 0.25 s max {late_max:.3e} J, lowest node {lowest:.5} m, com {com:?}");
+    // kDP = 0.001 per 1 ms step makes kinetic energy decay at least as e^(−2t): from a peak in the
+    // first 0.5 s to 1.75 s that is e^−2.5 = 0.08 before contact friction; 0.2 fails on a
+    // sponge still bouncing or sliding.
+    assert!(late_max < 0.2 * peak, "{scene}: {late_max} J late vs {peak} J peak");
+    // Resting on the table: node contacts hold the nodes within one collision margin of the
+    // surface, so the lowest node neither sank through the table nor floats above it.
+    assert!(lowest > -MARGIN && lowest < MARGIN, "{scene}: lowest node at {lowest} m");
+    // It keeps its shape: a folded or collapsed box would bring its centre of mass down by about
+    // half its 5 cm height (the refined one without bending links: to 5 mm); its own weight on
+    // the 0.7 links compresses it by about a millimetre. 2 mm separates the two.
+    assert!((com.z - SPONGE_START_COM_Z).abs() < 2e-3, "{scene}: centre of mass at {} m", com.z);
+    // Dropped straight down 1 mm onto a level table, it has nothing to push it sideways.
+    assert!(com.x.hypot(com.y) < 1e-3, "{scene}: slid to {com:?}");
 }
 
 #[test]
@@ -124,19 +148,38 @@ fn sponge_settles_on_the_table() {
 #[test]
 fn cloth_hangs_from_its_pins_and_comes_to_rest() {
     let model = build(&launch_list("cloth"));
+    let cloth = &model.soft_bodies[0];
+    let pins = [0usize, 33, 272, 288];
+    for &n in &pins {
+        let p = cloth.desc.nodes[n];
+        // The fixed nodes are the cloth's corners (±0.15 m at z = 0.1 m, float32 in the STL:
+        // 1e-7 m is far above its rounding of ~1e-8 m, far below the 18.75 mm node spacing).
+        let corner = Vector::new(0.15f64.copysign(p.x), 0.15f64.copysign(p.y), 0.1);
+        assert!((p - corner).length() < 1e-7, "fixed node {n} at {p:?}");
+        assert_eq!(cloth.desc.masses[n], 0.0, "fixed node {n} is pinned");
+    }
     let mut state = State::new(&model);
-    let mut samples = Vec::new();
-    simulate(&model, &mut state, 2.0, |t, s| {
-        if ((t * 1000.0).round() as u64).is_multiple_of(250) {
-            samples.push(soft_ke(&model, s));
-        }
-    });
-    let com = state.soft_body(SoftBodyId(0)).center_of_mass(&model.soft_bodies[0]);
-    println!("cloth KE every 0.25 s: {samples:?}, com {com:?}");
+    let mut peak = 0.0f64;
+    simulate(&model, &mut state, 2.0, |_, s| peak = peak.max(soft_ke(&model, s)));
+    let end = soft_ke(&model, &state);
+    let soft = state.soft_body(SoftBodyId(0));
+    let com = soft.center_of_mass(cloth);
+    println!("cloth: KE peak {peak:.3e} J, at 2 s {end:.3e} J, com {com:?}");
+    for &n in &pins {
+        // Pinned nodes have zero inverse mass: the solver never moves them.
+        assert_eq!(soft.positions[n], cloth.desc.nodes[n], "pin {n} moved");
+    }
+    // kDP = 0.01 removes 1 % of every node's velocity per step: free motion loses kinetic energy
+    // as 0.99^(2n) ≈ e^(−20 t), e^−38 between an early peak and 2 s; a cloth still swinging or
+    // unstable keeps far more than 1e-4 of its peak.
+    assert!(end < 1e-4 * peak, "{end} J at 2 s vs {peak} J peak");
+    assert!(com.z < 0.1, "the cloth sags below its pins: {com:?}");
+    // Pins and load are symmetric about the centre; only the solver's link order is not.
+    assert!(com.x.hypot(com.y) < 1e-3, "the cloth hangs centred: {com:?}");
 }
 
 #[test]
-fn cylinder_stays_put() {
+fn cylinder_stays_put_and_its_top_is_inclined_3_degrees() {
     let model = build(&launch_list("cylinder"));
     let cyl = model.body("cylinder_inclined").unwrap();
     let start = model.bodies[cyl.0].pose;
@@ -144,11 +187,35 @@ fn cylinder_stays_put() {
     simulate(&model, &mut state, 2.0, |_, _| {});
     // A static body is never integrated: its pose stays bit-identical.
     assert_eq!(state.body_pose(cyl), start);
+    let mesh = load_mesh(&assets().join("bodies/meshes/cylinder_inclined.STL")).unwrap();
+    let slope = 3f64.to_radians().tan();
+    let top: Vec<Vector> = mesh.vertices.iter().copied().filter(|v| v.z > 0.025).collect();
+    // 48 segments, each a top-fan triangle (3 top corners) and two side triangles (1 + 2).
+    assert_eq!(top.len(), 48 * 6, "top corners of the STL triangle soup");
+    for v in top {
+        // Top plane z = 0.05 + x·tan 3°; float32 stores these ~0.05 m values to ~4e-9 m.
+        assert!((v.z - (0.05 + v.x * slope)).abs() < 1e-8, "top vertex {v:?} off the inclined plane");
+    }
 }
 
+/// l_TOOLnew − l_RCC + q3 (thesis eqs. 4.2–4.4: l_TOOLnew = 0.4162 + 0.04 m, l_RCC = 0.4318 m)
+/// at the home insertion q3 = 0.1 m: the ball centre's distance from the RCM.
+const HOME_BALL_DISTANCE: f64 = 0.4162 + 0.04 - 0.4318 + 0.1;
+
 #[test]
-fn psm_holds_its_home_pose_for_5_s() {
+fn psm_is_the_probe_chain_and_holds_its_home_pose_for_5_s() {
     let model = build(&[assets().join("psm/probe_psm.yaml")]);
+    let kinds: Vec<JointKind> = model.joints.iter().map(|j| j.kind).collect();
+    assert_eq!(kinds, [JointKind::Revolute, JointKind::Revolute, JointKind::Prismatic, JointKind::Fixed]);
+    assert!(model.joints[..3].iter().all(|j| j.motor.is_some() && j.limits.is_some()));
+    assert!(model.joints[3].feedback && !model.joints[..3].iter().any(|j| j.feedback));
+    let (rcm, tip) = (model.body("rcm").unwrap(), model.body("tip_ball").unwrap());
+    let tip_desc = &model.bodies[tip.0];
+    assert_eq!(tip_desc.mass, Some(0.001));
+    assert_eq!(tip_desc.colliders[0].shape, Shape::Sphere { radius: 0.0075 });
+    let offset = tip_desc.pose.translation - model.bodies[rcm.0].pose.translation;
+    assert!((offset - Vector::new(0.0, 0.0, -HOME_BALL_DISTANCE)).length() < 1e-12, "{offset:?}");
+
     let mut state = State::new(&model);
     let start: Vec<Vector> = (0..model.bodies.len()).map(|i| state.body_pose(BodyId(i)).translation).collect();
     let mut worst = vec![0.0f64; start.len()];
@@ -158,6 +225,10 @@ fn psm_holds_its_home_pose_for_5_s() {
         }
     });
     for (i, w) in worst.iter().enumerate() {
-        println!("{}: max drift {w:.3e} m", model.bodies[i].name);
+        println!("{}: largest displacement in 5 s {w:.3e} m", model.bodies[i].name);
+        // The brief's criterion: within 1 mm. The expected sag is the insertion spring carrying
+        // the shaft and tip, 0.226 kg · 9.81 m/s² / 1.446e5 N/m ≈ 15 µm; the yaw and pitch links
+        // have their centres of mass on the RCM and the vertical shaft's weight passes through it.
+        assert!(*w < 1e-3, "{} moved {w} m", model.bodies[i].name);
     }
 }

@@ -21,8 +21,13 @@ fn object(name: &str) -> PathBuf {
     descriptions().join("multi-bodies/BODIES_EXPERIMENTS").join(name)
 }
 
-const PSM_FILES: [&str; 5] =
-    ["PSM_cyl.yaml", "PSM_sponge_default.yaml", "PSM_sponge_moreV.yaml", "PSM_sponge_soft.yaml", "PSM_cloth_default.yaml"];
+const PSM_FILES: [&str; 5] = [
+    "PSM_cyl.yaml",
+    "PSM_sponge_default.yaml",
+    "PSM_sponge_moreV.yaml",
+    "PSM_sponge_soft.yaml",
+    "PSM_cloth_default.yaml",
+];
 const OBJECT_FILES: [&str; 5] =
     ["cyl.yaml", "sponge_default.yaml", "sponge_moreV.yaml", "sponge_soft.yaml", "cloth_default.yaml"];
 
@@ -54,7 +59,14 @@ fn carried_bodies(model: &Model, joint: JointId) -> Vec<BodyId> {
     let mut k = 0;
     while k < out.len() {
         let b = out[k];
-        out.extend(model.joints.iter().filter(|j| j.parent == b && !out.contains(&j.child)).map(|j| j.child).collect::<Vec<_>>());
+        out.extend(
+            model
+                .joints
+                .iter()
+                .filter(|j| j.parent == b && !out.contains(&j.child))
+                .map(|j| j.child)
+                .collect::<Vec<_>>(),
+        );
         k += 1;
     }
     out
