@@ -285,7 +285,7 @@ fn on_sponge() -> (Model, ProbePsmHandle) {
 fn on_cloth() -> (Model, ProbePsmHandle) {
     let mut b = ModelBuilder::new();
     let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [30, 30], 0.05)
-        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, ..SoftMaterial::default() });
+        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, piterations: 4, ..SoftMaterial::default() });
     b.add_soft_body(cloth);
     let tip_z = 0.1 + sim_core::scenes::PROBE_RADIUS + 0.0005;
     let q3 = 0.1;
@@ -314,10 +314,9 @@ fn sensor_balances_contact_and_weight_on_the_thesis_sponge() {
 
 #[test]
 fn sensor_balances_contact_and_weight_on_a_pinned_cloth() {
-    // 0.5 and 2 N only: pushed towards 4 N, this cloth (kLST 1, corner pins) carries at most
-    // ~2.1 N (measured) before the ball slides between its nodes; the balance still closes
-    // there, but the load would not be the one named.
-    for force in [0.5, 2.0] {
+    // The cloth runs 4 position iterations (as the built-in scene): with Bullet's default single
+    // iteration a 30 × 30 kLST 1 cloth stretches until the ball slips through near 2 N.
+    for force in [0.5, 2.0, 4.0] {
         let (model, arm) = on_cloth();
         let mut s = State::new(&model);
         let (sensor, contact) = press(&model, &mut s, &arm, force, SOFT_SPEEDS);
