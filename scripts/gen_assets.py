@@ -215,6 +215,29 @@ def cylinder_yaml():
     return HEADER + comment + "\n".join(lines) + "\n"
 
 
+def lattice_yaml(name, size, nodes, mass, position, config, comment, youngs=None, substeps=None):
+    """A soft body with probesim's `lattice:` extension instead of a mesh, centred on position."""
+    cfg = ["  config:"] + ["    %s: %s" % (k, v if isinstance(v, str) else fmt(v)) for k, v in config]
+    lat = ["  lattice:", "    size: %s" % xyz(size), "    nodes: {x: %d, y: %d, z: %d}" % tuple(nodes)]
+    if youngs is not None:
+        lat.append("    youngs modulus: %s" % fmt(youngs))
+    if substeps is not None:
+        lat.append("    substeps: %d" % substeps)
+    lines = [
+        "soft bodies: [BODY %s]" % name,
+        "joints: []",
+        "namespace: /ambf/env/%s/" % name,
+        "BODY %s:" % name,
+        "  name: %s" % name,
+        "  mass: %s" % fmt(mass),
+        "  collision margin: 0.001",
+        *location(position),
+        *lat,
+        *cfg,
+    ]
+    return HEADER + comment + "\n".join(lines) + "\n"
+
+
 def soft_yaml(block, name, mesh, mass, position, config, comment):
     cfg = ["  config:"] + ["    %s: %s" % (k, v if isinstance(v, str) else fmt(v)) for k, v in config]
     lines = [
@@ -391,6 +414,27 @@ def files():
         )
         out.append(("bodies/meshes/" + mesh, binary_stl(box_triangles(lo, hi, divisions), mesh)))
 
+    # Volumetric lattices (probesim's `lattice:` extension): the thesis sponge with its Bullet
+    # config at three resolutions, and tissue given by Young's modulus (healthy liver ~6 kPa,
+    # cirrhotic ~25 kPa).
+    centre = (0.0, 0.0, SPONGE_GAP + sz / 2)
+    for nodes in ((5, 5, 3), (9, 9, 5), (13, 13, 7)):
+        tag = "%dx%dx%d" % nodes
+        comment = "# Thesis sponge (10 x 10 x 5 cm, 0.1 kg, Cheese's Bullet config) as a %s node lattice.\n" % tag
+        text(
+            "bodies/sponge_lattice_%s.yaml" % tag,
+            lattice_yaml("sponge", SPONGE_SIZE, nodes, SPONGE_MASS, centre, SPONGE_CONFIG[:-1], comment),
+        )
+    for tissue, youngs in (("liver_healthy", 6000.0), ("liver_cirrhotic", 25000.0)):
+        comment = "# %s tissue block: E = %s Pa, 1000 kg/m^3 (0.5 kg over 10 x 10 x 5 cm), 9x9x5 nodes.\n" % (
+            tissue,
+            fmt(youngs),
+        )
+        text(
+            "bodies/%s.yaml" % tissue,
+            lattice_yaml(tissue, SPONGE_SIZE, (9, 9, 5), 0.5, centre, [("kDP", 0.01), ("kDF", 1.0), ("kKHR", 1.0)], comment, youngs, 2),
+        )
+
     tris, order = cloth_triangles(CLOTH_NODES, CLOTH_SIDE)
     n = CLOTH_NODES - 1
     corners = sorted(order[c] for c in ((0, 0), (n, 0), (n, n), (0, n)))
@@ -407,6 +451,8 @@ def files():
         "cylinder": ["../world/table.yaml", "../bodies/cylinder_inclined.yaml", "../psm/probe_psm.yaml"],
         "sponge": ["../world/table.yaml", "../bodies/sponge_coarse.yaml", "../psm/probe_psm.yaml"],
         "sponge_refined": ["../world/table.yaml", "../bodies/sponge_refined.yaml", "../psm/probe_psm.yaml"],
+        "sponge_lattice": ["../world/table.yaml", "../bodies/sponge_lattice_9x9x5.yaml", "../psm/probe_psm.yaml"],
+        "liver": ["../world/table.yaml", "../bodies/liver_healthy.yaml", "../psm/probe_psm.yaml"],
         "cloth": ["../bodies/cloth.yaml", "../psm/probe_psm.yaml"],
     }
     for name, paths in scenes.items():

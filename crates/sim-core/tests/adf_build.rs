@@ -56,7 +56,7 @@ fn every_object_file_builds() {
         if let Some(soft) = files[0].soft_bodies.first() {
             // Nodes are the mesh's vertices after duplicate removal: STL and OBJ/3DS store a
             // vertex per triangle corner (or per seam), so there are fewer nodes than corners.
-            let raw = load_mesh(&soft.mesh.path).unwrap();
+            let raw = load_mesh(&soft.mesh.as_ref().unwrap().path).unwrap();
             assert!(info.nodes > 0 && info.nodes < 3 * raw.triangles.len(), "{name}: {info:?}");
             // A triangulated surface has about three edges per vertex (Euler: E = 3V − 6 closed).
             assert!(info.links >= info.nodes, "{name}: {info:?}");

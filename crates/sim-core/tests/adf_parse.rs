@@ -143,7 +143,7 @@ fn soft_body_files_carry_their_config() {
     assert_eq!(body.config.k_ast, 1.0);
     let indices: Vec<usize> = body.config.fixed_nodes.iter().map(|n| n.index).collect();
     assert_eq!(indices, [0, 31, 40, 50]);
-    assert!(body.mesh.path.ends_with("low_res/aim-cloth2.OBJ"));
+    assert!(body.mesh.as_ref().unwrap().path.ends_with("low_res/aim-cloth2.OBJ"));
 
     // 50 is the largest index: 51 vertices suffice, 50 do not, and the error points at `50`.
     body.validate_fixed_nodes(51).unwrap();
@@ -463,4 +463,20 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn lattice_extension_parses_and_locates_its_errors() {
+    let ok = "soft bodies: [BODY t]\nBODY t:\n  name: t\n  mass: 0.5\n  lattice:\n    size: {x: 0.1, y: 0.1, z: 0.05}\n    nodes: {x: 9, y: 9, z: 5}\n    youngs modulus: 6000\n";
+    let file = sim_core::scene::parse_adf_str(ok, std::path::Path::new("t.yaml")).unwrap();
+    let lattice = file.soft_bodies[0].lattice.as_ref().unwrap();
+    assert_eq!(lattice.nodes, [9, 9, 5]);
+    assert_eq!(lattice.youngs_modulus, Some(6000.0));
+    let bad = ok.replace("x: 9,", "x: 1,");
+    let err = sim_core::scene::parse_adf_str(&bad, std::path::Path::new("t.yaml")).unwrap_err();
+    let loc = err.location.as_ref().unwrap();
+    assert_eq!((loc.line, err.kind), (7, sim_core::scene::SceneErrorKind::InvalidValue), "{err}");
+    let both = ok.replace("  mass: 0.5\n", "  mass: 0.5\n  mesh: t.STL\n");
+    let err = sim_core::scene::parse_adf_str(&both, std::path::Path::new("t.yaml")).unwrap_err();
+    assert!(err.message.contains("either `mesh` or `lattice`"), "{err}");
 }

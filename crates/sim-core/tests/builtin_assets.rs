@@ -143,6 +143,38 @@ fn sponge_settles(scene: &str) {
 fn sponge_settles_on_the_table() {
     sponge_settles("sponge");
     sponge_settles("sponge_refined");
+    sponge_settles("sponge_lattice");
+}
+
+/// Settled centre-of-mass drop of a lattice tissue block standing on the table.
+fn self_weight_drop(file: &str) -> f64 {
+    let model = build(&[assets().join("world/table.yaml"), assets().join(file)]);
+    let mut state = State::new(&model);
+    simulate(&model, &mut state, 1.5, |_, _| {});
+    let com = state.soft_body(SoftBodyId(0)).center_of_mass(&model.soft_bodies[0]);
+    SPONGE_START_COM_Z - com.z
+}
+
+#[test]
+fn lattice_tissue_sags_under_its_own_weight_as_elasticity_predicts() {
+    // A block of height H, density ρ, modulus E, free to bulge sideways, shortens under its own
+    // weight with strain ρ g (H − z)/E: its centre of mass drops ρ g H² / (3E) (1.36 mm at 6 kPa,
+    // 0.33 mm at 25 kPa for the 5 cm, 1000 kg/m³ blocks). Friction (μ = 0.5) holds the bottom
+    // layer from bulging, which stiffens the block by up to ~10 % at ν = 1/4; 15 % covers that
+    // and the 5-node discretisation through the height.
+    let (rho, g, h) = (1000.0, 9.81, 0.05);
+    let mut drops = Vec::new();
+    for (file, e) in [("bodies/liver_healthy.yaml", 6000.0), ("bodies/liver_cirrhotic.yaml", 25000.0)] {
+        let drop = self_weight_drop(file);
+        let expected = rho * g * h * h / (3.0 * e);
+        println!("{file}: centre of mass dropped {drop:.6} m, ρgH²/3E = {expected:.6} m");
+        assert!((drop / expected - 1.0).abs() < 0.15, "{file}: drop {drop} m vs {expected} m");
+        drops.push(drop);
+    }
+    // Linear elasticity: the drop scales as 1/E; the same restraint and discretisation error
+    // cancel in the ratio, so 5 % is ample.
+    let ratio = drops[0] / drops[1];
+    assert!((ratio / (25.0 / 6.0) - 1.0).abs() < 0.05, "drop ratio {ratio} vs E ratio {}", 25.0 / 6.0);
 }
 
 #[test]

@@ -67,8 +67,8 @@ use crate::error::ModelError;
 use crate::math::{Pose, Rotation, Vector, rotation_from_rpy};
 use crate::mesh::{TriMesh, load_mesh};
 use crate::model::{
-    Axis, BodyId, BodyKind, ColliderDesc, JointDesc, JointKind, MeshShape, ModelBuilder, RigidBodyDesc, Shape,
-    SoftBodyDesc, SoftMaterial,
+    Axis, BodyId, BodyKind, ColliderDesc, JointDesc, JointKind, LatticeSpec, MeshShape, ModelBuilder, RigidBodyDesc,
+    Shape, SoftBodyDesc, SoftMaterial,
 };
 
 /// What a launch turned into, for `probesim scene check` and for drivers.
@@ -255,7 +255,10 @@ impl SceneBuild {
     }
 
     fn soft_body(&mut self, soft: &AdfSoftBody, name: String) -> Result<SoftBodyDesc, SceneError> {
-        let mesh = load_scaled(&soft.mesh, soft.scale)?;
+        let Some(mesh_ref) = &soft.mesh else {
+            return self.lattice_soft_body(soft, name);
+        };
+        let mesh = load_scaled(mesh_ref, soft.scale)?;
         let placed = mesh.transformed(&pose_of(&soft.pose, 1.0));
         let triangles: Vec<[u32; 3]> =
             placed.triangles.iter().copied().filter(|[a, b, c]| a != b && b != c && a != c).collect();
@@ -263,9 +266,9 @@ impl SceneBuild {
         if dropped > 0 {
             let message = format!(
                 "{dropped} triangles of {} collapse when duplicate vertices merge; dropped",
-                soft.mesh.path.display()
+                mesh_ref.path.display()
             );
-            self.warn(&soft.mesh.location, &soft.mesh.key_path, message);
+            self.warn(&mesh_ref.location, &mesh_ref.key_path, message);
         }
         let nodes = placed.vertices.len();
         let cfg = &soft.config;
@@ -278,7 +281,7 @@ impl SceneBuild {
                     message: format!(
                         "fixed node {} is out of range: {} has {nodes} vertices after duplicate removal (valid 0..={})",
                         fixed.index,
-                        soft.mesh.path.display(),
+                        mesh_ref.path.display(),
                         nodes.saturating_sub(1)
                     ),
                 });
@@ -302,6 +305,44 @@ impl SceneBuild {
         }
         let fixed: Vec<usize> = cfg.fixed_nodes.iter().map(|n| n.index).collect();
         Ok(desc.fix_nodes(&fixed).material(material(cfg)).margin(soft.collision_margin))
+    }
+
+    /// A `lattice:` soft body (probesim's extension): centred on its location, rotated by it.
+    fn lattice_soft_body(&mut self, soft: &AdfSoftBody, name: String) -> Result<SoftBodyDesc, SceneError> {
+        let lattice = soft.lattice.as_ref().expect("the parser gives a soft body a mesh or a lattice");
+        let size = lattice.size * soft.scale;
+        let spec = LatticeSpec { min_corner: -size * 0.5, size, counts: lattice.nodes };
+        let cfg = &soft.config;
+        let mut mat = material(cfg);
+        let mut desc = match lattice.youngs_modulus {
+            Some(e) => {
+                let density = soft.mass / (size.x * size.y * size.z);
+                // XPBD converges to the static answer with iterations; 10 is the builder's floor.
+                mat.piterations = mat.piterations.max(10);
+                SoftBodyDesc::lattice_physical(name, spec, e, density).material(mat)
+            }
+            None => SoftBodyDesc::lattice_bullet(name, spec, soft.mass, mat),
+        };
+        if let Some(n) = lattice.substeps {
+            desc.substeps = n;
+        }
+        let pose = pose_of(&soft.pose, 1.0);
+        for p in &mut desc.nodes {
+            *p = pose.transform_point(*p);
+        }
+        let nodes = desc.nodes.len();
+        for fixed in &cfg.fixed_nodes {
+            if fixed.index >= nodes {
+                return Err(SceneError {
+                    kind: SceneErrorKind::Mesh,
+                    location: Some(fixed.location.clone()),
+                    key_path: Some(fixed.key_path.clone()),
+                    message: format!("fixed node {} is out of range: the lattice has {nodes} nodes", fixed.index),
+                });
+            }
+        }
+        let fixed: Vec<usize> = cfg.fixed_nodes.iter().map(|n| n.index).collect();
+        Ok(desc.fix_nodes(&fixed).margin(soft.collision_margin))
     }
 
     fn joint(&mut self, j: &AdfJoint, name: String, ends: JointEnds) -> JointDesc {

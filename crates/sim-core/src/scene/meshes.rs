@@ -14,8 +14,8 @@ pub fn check_meshes(file: &mut AdfFile) -> Result<(), SceneError> {
             require_mesh(mesh)?;
         }
     }
-    for soft in &file.soft_bodies {
-        require_mesh(&soft.mesh)?;
+    for mesh in file.soft_bodies.iter().filter_map(|s| s.mesh.as_ref()) {
+        require_mesh(mesh)?;
     }
     let mut warnings = Vec::new();
     for mesh in file.bodies.iter().filter_map(|b| b.mesh.as_ref()) {
@@ -28,12 +28,12 @@ pub fn check_meshes(file: &mut AdfFile) -> Result<(), SceneError> {
             });
         }
     }
-    for soft in &file.soft_bodies {
+    for (soft, mesh) in file.soft_bodies.iter().filter_map(|s| s.mesh.as_ref().map(|m| (s, m))) {
         if !soft.visual_mesh_path.is_file() {
             warnings.push(AdfWarning {
                 kind: AdfWarningKind::MissingVisualMesh,
-                location: soft.mesh.location.clone(),
-                key_path: soft.mesh.key_path.clone(),
+                location: mesh.location.clone(),
+                key_path: mesh.key_path.clone(),
                 message: format!("visual mesh {} not found", soft.visual_mesh_path.display()),
             });
         }

@@ -2,7 +2,7 @@
 
 use super::block::{FileContext, mesh_ref, read_head, resolve_mesh_path};
 use super::error::{SceneError, SceneErrorKind};
-use super::types::{DEFAULT_COLLISION_MARGIN, FixedNode, SoftBodyConfig, SoftBodyDesc};
+use super::types::{AdfLattice, DEFAULT_COLLISION_MARGIN, FixedNode, SoftBodyConfig, SoftBodyDesc};
 use super::values::{MapRef, Reader, count, flag, non_negative, num, positive, unit};
 use super::yaml::Entry;
 
@@ -19,6 +19,7 @@ const KNOWN: &[&str] = &[
     "high resolution path",
     "low resolution path",
     "randomize constraints",
+    "lattice",
 ];
 
 const IGNORED: &[&str] = &[
@@ -81,16 +82,39 @@ pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) 
     let map = r.map(entry, &entry.key)?;
     r.scan_keys(&map, KNOWN, IGNORED);
     let head = read_head(r, ctx, &map)?;
-    let mesh_entry = r.require(&map, "mesh")?;
-    let mesh = mesh_ref(r, ctx, mesh_entry, &map.child("mesh"), head.low_res.as_deref())?.ok_or_else(|| {
-        r.error(
-            SceneErrorKind::InvalidValue,
-            mesh_entry.value.pos,
-            &map.child("mesh"),
-            "a soft body needs a non-empty `mesh`",
-        )
-    })?;
-    let visual_mesh_path = resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &mesh.file_name);
+    let lattice = match map.get("lattice") {
+        Some(e) => Some(read_lattice(r, e, &map.child("lattice"))?),
+        None => None,
+    };
+    let mesh = match (map.get("mesh"), &lattice) {
+        (Some(mesh_entry), None) => {
+            Some(mesh_ref(r, ctx, mesh_entry, &map.child("mesh"), head.low_res.as_deref())?.ok_or_else(|| {
+                r.error(
+                    SceneErrorKind::InvalidValue,
+                    mesh_entry.value.pos,
+                    &map.child("mesh"),
+                    "a soft body needs a non-empty `mesh`",
+                )
+            })?)
+        }
+        (Some(mesh_entry), Some(_)) => {
+            return Err(r.error(
+                SceneErrorKind::InvalidValue,
+                mesh_entry.key_pos,
+                &map.child("mesh"),
+                "give either `mesh` or `lattice`, not both",
+            ));
+        }
+        (None, Some(_)) => None,
+        (None, None) => {
+            r.require(&map, "mesh")?;
+            None
+        }
+    };
+    let visual_mesh_path = mesh
+        .as_ref()
+        .map(|m| resolve_mesh_path(&ctx.yaml_dir, head.high_res.as_deref(), &m.file_name))
+        .unwrap_or_default();
     let mass_entry = r.require(&map, "mass")?;
     let mass = non_negative(r, mass_entry, &map.child("mass"))?;
     let mut config = match map.get("config") {
@@ -109,6 +133,7 @@ pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) 
         namespace: head.namespace,
         location: r.loc(entry.key_pos),
         mesh,
+        lattice,
         visual_mesh_path,
         mass,
         scale: r.opt(&map, "scale", positive)?.unwrap_or(1.0),
@@ -161,5 +186,45 @@ fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneE
         bending_constraint: r.opt(cm, "bending constraint", count)?,
         fixed_nodes,
         randomize_constraints: r.opt(cm, "randomize constraints", flag)?.unwrap_or(false),
+    })
+}
+
+/// Reads `lattice: {size: {x, y, z}, nodes: {x, y, z}, youngs modulus, substeps}`.
+fn read_lattice(r: &mut Reader, e: &Entry, path: &str) -> Result<AdfLattice, SceneError> {
+    let map = r.map(e, path)?;
+    r.scan_keys(&map, &["size", "nodes", "youngs modulus", "substeps"], &[]);
+    let size_entry = r.require(&map, "size")?;
+    let size = r.xyz(size_entry, &map.child("size"))?;
+    if !(size.is_finite() && size.min_element() > 0.0) {
+        return Err(r.error(
+            SceneErrorKind::InvalidValue,
+            size_entry.value.pos,
+            &map.child("size"),
+            "every side must be positive (zero-volume lattice)",
+        ));
+    }
+    let nodes_entry = r.require(&map, "nodes")?;
+    let nodes_map = r.map(nodes_entry, &map.child("nodes"))?;
+    r.scan_keys(&nodes_map, &["x", "y", "z"], &[]);
+    let mut nodes = [0usize; 3];
+    for (slot, key) in nodes.iter_mut().zip(["x", "y", "z"]) {
+        let entry = r.require(&nodes_map, key)?;
+        let n = r.count(&entry.value, &nodes_map.child(key))?;
+        if !(2..=200).contains(&n) {
+            return Err(r.error(
+                SceneErrorKind::InvalidValue,
+                entry.value.pos,
+                &nodes_map.child(key),
+                format!("{n} nodes: must be in 2..=200"),
+            ));
+        }
+        *slot = n as usize;
+    }
+    Ok(AdfLattice {
+        size,
+        nodes,
+        youngs_modulus: r.opt(&map, "youngs modulus", positive)?,
+        substeps: r.opt(&map, "substeps", count)?,
+        location: r.loc(e.key_pos),
     })
 }

@@ -334,8 +334,10 @@ pub struct SoftBodyDesc {
     pub namespace: String,
     /// Location of the block key.
     pub location: SourceLocation,
-    /// The simulated mesh (low-resolution path).
-    pub mesh: MeshRef,
+    /// The simulated mesh (low-resolution path); `None` for a `lattice` block.
+    pub mesh: Option<MeshRef>,
+    /// A volumetric lattice instead of a mesh (probesim's extension to ADF).
+    pub lattice: Option<AdfLattice>,
     /// The visual mesh path (high-resolution path).
     pub visual_mesh_path: PathBuf,
     /// `mass` in kg (total, spread over the nodes).
@@ -350,6 +352,24 @@ pub struct SoftBodyDesc {
     pub collision_margin: f64,
     /// `config`.
     pub config: SoftBodyConfig,
+}
+
+/// probesim's ADF extension for tissue: a soft-body block with `lattice:` instead of `mesh:`,
+/// an nx × ny × nz box of nodes with edge and face-diagonal links, centred on the block's
+/// `location` (the orientation rotates it). With `youngs modulus` the links are physical
+/// (k = 0.4·E·h, density = mass / volume); without, Bullet's `config` applies as to a mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdfLattice {
+    /// `size: {x, y, z}` (m).
+    pub size: Vector,
+    /// `nodes: {x, y, z}`, each in 2..=200.
+    pub nodes: [usize; 3],
+    /// `youngs modulus` (Pa), if physical.
+    pub youngs_modulus: Option<f64>,
+    /// `substeps` per 1 ms step (physical lattices of fine resolution need several).
+    pub substeps: Option<u32>,
+    /// Location of the `lattice:` key.
+    pub location: SourceLocation,
 }
 
 impl SoftBodyDesc {
