@@ -456,8 +456,10 @@ def files():
         "cloth": ["../bodies/cloth.yaml", "../psm/probe_psm.yaml"],
     }
     for name, paths in scenes.items():
-        body = "# Launch list: ADF files of one scene, relative to this file, in load order.\n"
-        text("scenes/%s.txt" % name, body + "\n".join(paths) + "\n")
+        # AMBF launch-file form: `probesim run assets/scenes/NAME.yaml` loads every file named.
+        body = "# Launch file (AMBF's launch.yaml form): the ADF files of one scene, relative to this file.\n"
+        body += "multibody configs:\n" + "".join("  - %s\n" % p for p in paths)
+        text("scenes/%s.yaml" % name, body)
     return out
 
 

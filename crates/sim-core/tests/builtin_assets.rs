@@ -19,12 +19,9 @@ fn assets() -> PathBuf {
     repo_root().join("assets")
 }
 
-/// The files of a launch list: one path per line relative to the list, `#` comments.
+/// A scene's AMBF-style launch file (`multibody configs: [...]`), which `parse_launch` expands.
 fn launch_list(name: &str) -> Vec<PathBuf> {
-    let list = assets().join("scenes").join(format!("{name}.txt"));
-    let text = std::fs::read_to_string(&list).unwrap_or_else(|e| panic!("{}: {e}", list.display()));
-    let dir = list.parent().unwrap().to_path_buf();
-    text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(|l| dir.join(l)).collect()
+    vec![assets().join("scenes").join(format!("{name}.yaml"))]
 }
 
 fn build(paths: &[PathBuf]) -> Model {
@@ -43,7 +40,7 @@ fn simulate(model: &Model, state: &mut State, seconds: f64, mut each: impl FnMut
     }
 }
 
-const SCENES: [&str; 4] = ["cylinder", "sponge", "sponge_refined", "cloth"];
+const SCENES: [&str; 6] = ["cylinder", "sponge", "sponge_refined", "sponge_lattice", "liver", "cloth"];
 
 fn files_under(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();

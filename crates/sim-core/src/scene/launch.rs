@@ -10,8 +10,9 @@ use super::types::{AdfFile, BodyId, JointType};
 
 /// Parses every file (each with its mesh checks), then validates them together.
 pub fn parse_launch(paths: &[PathBuf]) -> Result<Vec<AdfFile>, SceneError> {
+    let paths = super::launch_file::expand_launch_files(paths)?;
     let mut files = Vec::with_capacity(paths.len());
-    for path in paths {
+    for path in &paths {
         files.push(parse_adf_file(path)?);
     }
     validate_launch(&mut files)?;
