@@ -12,11 +12,16 @@ use crate::model::SoftBodyModel;
 /// 2016), warm-started from the previous frame so a few iterations suffice.
 pub(crate) fn update_frame(model: &SoftBodyModel, state: &mut SoftState) {
     let com = state.center_of_mass(model);
-    let mut a = Matrix::ZERO;
+    // A = Σ m (x − c) rᵀ = Σ m x rᵀ − c (Σ m r)ᵀ, and Σ m r = 0 about the rest centre of mass,
+    // so the centre drops out of the accumulation.
+    let (mut c0, mut c1, mut c2) = (Vector::ZERO, Vector::ZERO, Vector::ZERO);
     for ((x, r), m) in state.positions.iter().zip(&model.rest_relative).zip(&model.desc.masses) {
-        let d = (*x - com) * *m;
-        a += Matrix::from_cols(d * r.x, d * r.y, d * r.z);
+        let d = *x * *m;
+        c0 += d * r.x;
+        c1 += d * r.y;
+        c2 += d * r.z;
     }
+    let a = Matrix::from_cols(c0, c1, c2);
     let mut q = state.frame_rotation;
     for _ in 0..8 {
         let r = Matrix::from_quat(q);
@@ -39,7 +44,7 @@ pub(crate) fn apply(model: &SoftBodyModel, state: &mut SoftState) {
     if k <= 0.0 {
         return;
     }
-    let (rot, com) = (state.frame_rotation, state.frame_com);
+    let (rot, com) = (Matrix::from_quat(state.frame_rotation), state.frame_com);
     for ((x, r), w) in state.positions.iter_mut().zip(&model.rest_relative).zip(&model.inv_mass) {
         if *w > 0.0 {
             let goal: Vector = rot * *r + com;
