@@ -1,0 +1,27 @@
+//! A run's rows as CSV, one row per control tick.
+
+use super::ExperimentError;
+use super::run::Row;
+use std::io::Write;
+use std::path::Path;
+
+/// The CSV columns, in order.
+pub const CSV_HEADER: [&str; 13] =
+    ["t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2", "q3"];
+
+/// Writes `rows` to `path` (header line, then one line per row; shortest round-trip decimals).
+pub fn write_csv(path: &Path, rows: &[Row]) -> Result<(), ExperimentError> {
+    let io = |source| ExperimentError::Io { path: path.to_path_buf(), source };
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut out = std::io::BufWriter::new(file);
+    writeln!(out, "{}", CSV_HEADER.join(",")).map_err(io)?;
+    for r in rows {
+        let values = [
+            r.t, r.f_read, r.f_target, r.error, r.x_des, r.y_des, r.z_des, r.x_read, r.y_read, r.z_read, r.q1, r.q2,
+            r.q3,
+        ];
+        let line: Vec<String> = values.iter().map(f64::to_string).collect();
+        writeln!(out, "{}", line.join(",")).map_err(io)?;
+    }
+    out.flush().map_err(io)
+}

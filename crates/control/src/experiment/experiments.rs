@@ -1,0 +1,577 @@
+//! The four thesis experiments as runs of the [`ControlLoop`]: approach, sliding (joint and
+//! Cartesian hybrid control, plus the adaptive law), and the sinusoidal target.
+
+use super::ExperimentError;
+use super::run::{ControlLoop, Controller, LoopOptions, Reading, Run, Safety};
+use super::scene::{ArmSetup, Body, build_scene, compliant_insertion_gains};
+use crate::adaptive::{AdaptiveConfig, AdaptiveForceLaw, RlsConfig};
+use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
+use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
+use crate::metrics::{frequency_response, tracking_metrics};
+use crate::pid::{AntiWindup, IntegralForm, PidConfig};
+use crate::trajectory::{LinearSegments, Trajectory};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Options of the [`approach`] experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApproachOptions {
+    /// Loop settings.
+    pub control: LoopOptions,
+    /// Successive targets (N): the first is approached from free space, each next one from
+    /// the previous. Default 2, 1.5, 1 (thesis Fig. 4.17: reach, hold, lower).
+    pub targets: Vec<f64>,
+    /// Hold time after each target is reached (s). Default 2.
+    pub hold_s: f64,
+    /// Runs per body (each with its own start gap jitter). Default 1.
+    pub runs: usize,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl Default for ApproachOptions {
+    fn default() -> Self {
+        Self { control: LoopOptions::default(), targets: vec![2.0, 1.5, 1.0], hold_s: 2.0, runs: 1, seed: 0 }
+    }
+}
+
+/// Options of the [`sliding`] experiment (thesis Tests 1 and 2.1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlidingOptions {
+    /// Loop settings.
+    pub control: LoopOptions,
+    /// Time per path segment (s). Default 6 (thesis path).
+    pub segment_s: f64,
+    /// Constant target (N). Default 2.
+    pub target_force: f64,
+    /// Runs per condition. Run 0 follows the thesis path; run k ≥ 1 shifts all five waypoints
+    /// by one seeded offset, uniform in ±`path_offset_m` in x and y. Default 10.
+    pub runs: usize,
+    /// Largest path offset (m). Default 0.01.
+    pub path_offset_m: f64,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl Default for SlidingOptions {
+    fn default() -> Self {
+        Self {
+            control: LoopOptions::default(),
+            segment_s: 6.0,
+            target_force: 2.0,
+            runs: 10,
+            path_offset_m: 0.01,
+            seed: 0,
+        }
+    }
+}
+
+/// Options of the [`sinusoid`] experiment (thesis Test 2.2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SinusoidOptions {
+    /// Loop settings.
+    pub control: LoopOptions,
+    /// Frequencies (Hz). Default 0.1, 0.5, 1, 5.
+    pub frequencies_hz: Vec<f64>,
+    /// Mean target (N). Default 2.
+    pub offset_n: f64,
+    /// Amplitude (N). Default 0.5.
+    pub amplitude_n: f64,
+    /// Periods run per frequency. Default 3.
+    pub cycles: f64,
+    /// Shortest run after the approach (s). Default 4.
+    pub min_duration_s: f64,
+    /// Time after the approach excluded from the gain/phase fit (s). Default 1.
+    pub settle_s: f64,
+    /// Outer pitch (rad). Default −20°.
+    pub pitch_rad: f64,
+    /// Runs per condition. Default 1.
+    pub runs: usize,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl Default for SinusoidOptions {
+    fn default() -> Self {
+        Self {
+            control: LoopOptions::default(),
+            frequencies_hz: vec![0.1, 0.5, 1.0, 5.0],
+            offset_n: 2.0,
+            amplitude_n: 0.5,
+            cycles: 3.0,
+            min_duration_s: 4.0,
+            settle_s: 1.0,
+            pitch_rad: -20f64.to_radians(),
+            runs: 1,
+            seed: 0,
+        }
+    }
+}
+
+/// Which experiment a run belongs to, with its parameters.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Approach,
+    Sliding { offset: [f64; 2] },
+    Sinusoid { frequency_hz: f64 },
+}
+
+struct Job {
+    body: Body,
+    controller: Controller,
+    index: usize,
+    seed: u64,
+    kind: Kind,
+}
+
+/// The seed of run `index` of a condition: a SplitMix64 step so neighbouring indices do not
+/// give correlated ChaCha streams (any injective map would be deterministic).
+fn run_seed(base: u64, index: usize) -> u64 {
+    let mut z = base.wrapping_add((index as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn check_runs(runs: usize) -> Result<(), ExperimentError> {
+    if runs == 0 { Err(ExperimentError::invalid("runs", "must be at least 1")) } else { Ok(()) }
+}
+
+fn execute<F>(jobs: Vec<Job>, progress: &(dyn Fn() + Sync), f: F) -> Result<Vec<Run>, ExperimentError>
+where
+    F: Fn(&Job) -> Result<Run, ExperimentError> + Sync,
+{
+    // Indexed parallel collect keeps the order of `jobs`, so output does not depend on scheduling.
+    jobs.par_iter()
+        .map(|job| {
+            let run = f(job);
+            progress();
+            run
+        })
+        .collect()
+}
+
+/// §4.3.1: reach each target with the approach algorithm (q1 = q2 = 0, insertion only),
+/// holding each for `hold_s`. Metrics cover the rows from the first target's reach on.
+pub fn approach(
+    bodies: &[Body],
+    options: &ApproachOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Run>, ExperimentError> {
+    check_runs(options.runs)?;
+    if options.targets.is_empty() || options.targets.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(ExperimentError::invalid("targets", "need at least one finite target > 0 N"));
+    }
+    let jobs = bodies
+        .iter()
+        .flat_map(|&body| {
+            (0..options.runs).map(move |index| Job {
+                body,
+                controller: Controller::ThesisCartesian,
+                index,
+                seed: run_seed(options.seed, index),
+                kind: Kind::Approach,
+            })
+        })
+        .collect();
+    execute(jobs, progress, |job| run_approach(job, options))
+}
+
+/// Tests 1 and 2.1: approach 2 N at the first waypoint, then slide the five waypoints
+/// (`segment_s` per segment) holding the target, for each body × controller × run.
+pub fn sliding(
+    bodies: &[Body],
+    controllers: &[Controller],
+    options: &SlidingOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Run>, ExperimentError> {
+    check_runs(options.runs)?;
+    if !(options.segment_s.is_finite() && options.segment_s > 0.0) {
+        return Err(ExperimentError::invalid("segment_s", format!("must be > 0, got {}", options.segment_s)));
+    }
+    if !(options.path_offset_m.is_finite() && options.path_offset_m >= 0.0) {
+        return Err(ExperimentError::invalid("path_offset_m", "must be finite and >= 0"));
+    }
+    let mut jobs = Vec::new();
+    for &body in bodies {
+        for &controller in controllers {
+            for index in 0..options.runs {
+                let seed = run_seed(options.seed, index);
+                let offset = path_offset(seed, index, options.path_offset_m);
+                jobs.push(Job { body, controller, index, seed, kind: Kind::Sliding { offset } });
+            }
+        }
+    }
+    execute(jobs, progress, |job| run_tracking(job, &options.control, &TrackingSpec::Sliding(options)))
+}
+
+/// Test 2.2: q1 = 0, q2 = `pitch_rad`, X and Y held; F*(t) = offset + amplitude·sin(2πft).
+pub fn sinusoid(
+    bodies: &[Body],
+    controllers: &[Controller],
+    options: &SinusoidOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Run>, ExperimentError> {
+    check_runs(options.runs)?;
+    if options.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(ExperimentError::invalid("frequencies_hz", "every frequency must be finite and > 0"));
+    }
+    let mut jobs = Vec::new();
+    for &body in bodies {
+        for &controller in controllers {
+            for &frequency_hz in &options.frequencies_hz {
+                for index in 0..options.runs {
+                    let seed = run_seed(options.seed, index);
+                    jobs.push(Job { body, controller, index, seed, kind: Kind::Sinusoid { frequency_hz } });
+                }
+            }
+        }
+    }
+    execute(jobs, progress, |job| run_tracking(job, &options.control, &TrackingSpec::Sinusoid(options)))
+}
+
+/// One sliding run, outside any batch: `index` 0 is the thesis path, others a seeded offset.
+pub fn run_variation(
+    body: Body,
+    controller: Controller,
+    index: usize,
+    options: &SlidingOptions,
+) -> Result<Run, ExperimentError> {
+    let seed = run_seed(options.seed, index);
+    let offset = path_offset(seed, index, options.path_offset_m);
+    let job = Job { body, controller, index, seed, kind: Kind::Sliding { offset } };
+    run_tracking(&job, &options.control, &TrackingSpec::Sliding(options))
+}
+
+fn path_offset(seed: u64, index: usize, max: f64) -> [f64; 2] {
+    if index == 0 || max == 0.0 {
+        return [0.0, 0.0];
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    [rng.random_range(-max..=max), rng.random_range(-max..=max)]
+}
+
+fn loop_for(job: &Job, control: &LoopOptions, start: StartPose) -> Result<ControlLoop, ExperimentError> {
+    let (start_xy, start_angles) = match start {
+        StartPose::Xy(xy) => (Some(xy), [0.0, 0.0]),
+        StartPose::Angles(a) => (None, a),
+    };
+    let setup = ArmSetup {
+        start_xy,
+        start_angles,
+        gap: control.gap,
+        gains: compliant_insertion_gains(control.insertion_stiffness),
+    };
+    let mut sensor = control.sensor;
+    sensor.seed = sensor.seed.wrapping_add(job.seed);
+    let scene = build_scene(job.body, &setup, sensor)?;
+    ControlLoop::new(scene, control)
+}
+
+#[derive(Clone, Copy)]
+enum StartPose {
+    Xy([f64; 2]),
+    Angles([f64; 2]),
+}
+
+fn new_run(job: &Job, experiment: &'static str, variation: String) -> Run {
+    Run {
+        experiment,
+        body: job.body,
+        controller: job.controller,
+        index: job.index,
+        seed: job.seed,
+        variation,
+        frequency_hz: None,
+        rows: Vec::new(),
+        approach_reached_s: None,
+        metrics: None,
+        response: None,
+        safety: Safety::default(),
+        aborted: None,
+        wall_s: 0.0,
+    }
+}
+
+/// Runs the §4.3.1 algorithm on the insertion from the current length to `target`, with the
+/// outer joints held. Returns the time it finished, or why it did not.
+fn approach_phase(
+    lp: &mut ControlLoop,
+    control: &LoopOptions,
+    target: f64,
+    hold_outer: [f64; 2],
+) -> Result<Result<f64, String>, ExperimentError> {
+    let q3 = lp.read_joints()[2];
+    let limits = psm::kinematics::ProbeLimits::probe_psm();
+    let params = ApproachParams {
+        step: control.approach_step,
+        initial_length: q3,
+        max_length: limits.max[2].min(q3 + 0.08),
+        min_length: Some(limits.min[2]),
+        target_force: target,
+        tolerance: control.approach_tolerance,
+        count_max: control.approach_count,
+        count_mode: CountMode::Consecutive,
+        max_ticks: Some((control.approach_timeout_s / lp.dt()).ceil() as u64),
+    };
+    let mut approach = Approach::new(params).map_err(ExperimentError::control)?;
+    loop {
+        let reading = lp.read();
+        let command = approach.step(reading.force);
+        match command.state {
+            ApproachState::Reached => return Ok(Ok(reading.t)),
+            ApproachState::Failed(why) => return Ok(Err(format!("approach to {target} N failed: {why:?}"))),
+            _ => {}
+        }
+        let q = [hold_outer[0], hold_outer[1], command.length];
+        let desired = lp.fk(&q);
+        lp.apply(&reading, target, q, desired)?;
+    }
+}
+
+/// Holds the joints at `q` for `duration` s with target `target` recorded.
+fn hold_phase(lp: &mut ControlLoop, target: f64, q: [f64; 3], duration: f64) -> Result<(), ExperimentError> {
+    let ticks = (duration / lp.dt()).round() as usize;
+    let desired = lp.fk(&q);
+    for _ in 0..ticks {
+        let reading = lp.read();
+        lp.apply(&reading, target, q, desired)?;
+    }
+    Ok(())
+}
+
+fn run_approach(job: &Job, options: &ApproachOptions) -> Result<Run, ExperimentError> {
+    let clock = Instant::now();
+    let mut lp = loop_for(job, &options.control, StartPose::Angles([0.0, 0.0]))?;
+    let mut run = new_run(job, "approach", format!("targets {:?} N, hold {} s", options.targets, options.hold_s));
+    for (i, &target) in options.targets.iter().enumerate() {
+        match approach_phase(&mut lp, &options.control, target, [0.0, 0.0])? {
+            Ok(t) => {
+                if i == 0 {
+                    run.approach_reached_s = Some(t);
+                }
+                let q = lp.commanded_or_read();
+                hold_phase(&mut lp, target, q, options.hold_s)?;
+            }
+            Err(why) => {
+                run.aborted = Some(why);
+                break;
+            }
+        }
+    }
+    finish(run, lp, clock, None)
+}
+
+enum TrackingSpec<'a> {
+    Sliding(&'a SlidingOptions),
+    Sinusoid(&'a SinusoidOptions),
+}
+
+/// The force law of a controller, on the loop's period.
+fn force_law(
+    body: Body,
+    controller: Controller,
+    control: &LoopOptions,
+    dt: f64,
+) -> Result<Box<dyn ForceLaw>, ExperimentError> {
+    match controller {
+        Controller::ThesisJoint | Controller::ThesisCartesian => {
+            let mut config = PidConfig::new(body.thesis_body().pi_gains(), IntegralForm::PerTick, dt);
+            config.anti_windup = AntiWindup::None;
+            // q3 grows towards the body; base z points away from it.
+            let direction = if controller == Controller::ThesisJoint { 1.0 } else { -1.0 };
+            Ok(Box::new(HybridForceLaw::new(config, direction).map_err(ExperimentError::control)?))
+        }
+        Controller::Adaptive => {
+            let config = AdaptiveConfig {
+                dt,
+                // 1 Hz keeps the loop well inside the N = 10 moving average's ~45 ms lag.
+                bandwidth_hz: 1.0,
+                press_direction: -1.0,
+                feed_forward: true,
+                // 1 mm per tick (10 cm/s at 100 Hz) bounds the reaction to a force spike.
+                max_step: Some(1e-3),
+                // Start from the compliant insertion alone; the estimate adds the body.
+                estimator: RlsConfig::with_initial_stiffness(control.insertion_stiffness),
+            };
+            Ok(Box::new(AdaptiveForceLaw::new(config).map_err(ExperimentError::control)?))
+        }
+    }
+}
+
+fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result<Run, ExperimentError> {
+    let clock = Instant::now();
+    let (waypoints, start, initial_target, duration, experiment, variation, frequency) = match (spec, job.kind) {
+        (TrackingSpec::Sliding(o), Kind::Sliding { offset }) => {
+            let path: Vec<[f64; 2]> = LinearSegments::thesis_path()
+                .waypoints()
+                .iter()
+                .map(|w| [w[0] + offset[0], w[1] + offset[1]])
+                .collect();
+            let duration = o.segment_s * (path.len() - 1) as f64;
+            let name = if job.controller == Controller::ThesisJoint { "joint" } else { "cartesian" };
+            let variation = format!("path offset ({:+.4}, {:+.4}) m", offset[0], offset[1]);
+            (Some(path.clone()), StartPose::Xy(path[0]), o.target_force, duration, name, variation, None)
+        }
+        (TrackingSpec::Sinusoid(o), Kind::Sinusoid { frequency_hz }) => {
+            let duration = (o.cycles / frequency_hz).max(o.min_duration_s);
+            let variation = format!("{frequency_hz} Hz, q2 = {:.1} deg", o.pitch_rad.to_degrees());
+            (
+                None,
+                StartPose::Angles([0.0, o.pitch_rad]),
+                o.offset_n,
+                duration,
+                "sinusoid",
+                variation,
+                Some(frequency_hz),
+            )
+        }
+        _ => return Err(ExperimentError::invalid("kind", "experiment kind does not match its options")),
+    };
+    let mut lp = loop_for(job, control, start)?;
+    let mut run = new_run(job, experiment, variation);
+    run.frequency_hz = frequency;
+    let outer = lp.read_joints();
+    let reached = match approach_phase(&mut lp, control, initial_target, [outer[0], outer[1]])? {
+        Ok(t) => t,
+        Err(why) => {
+            run.aborted = Some(why);
+            return finish(run, lp, clock, None);
+        }
+    };
+    run.approach_reached_s = Some(reached);
+    let path = match &waypoints {
+        Some(w) => Some(
+            LinearSegments::uniform(w.clone(), duration / (w.len() - 1) as f64).map_err(ExperimentError::control)?,
+        ),
+        None => None,
+    };
+    let mut law = force_law(job.body, job.controller, control, lp.dt())?;
+    let commanded = lp.commanded_or_read();
+    let start_tip = lp.fk(&commanded);
+    let mut z_command = start_tip[2];
+    let ticks = (duration / lp.dt()).round() as usize;
+    let target_at = |t: f64| -> (f64, f64) {
+        match spec {
+            TrackingSpec::Sliding(o) => (o.target_force, 0.0),
+            TrackingSpec::Sinusoid(o) => {
+                let w = 2.0 * std::f64::consts::PI * frequency.unwrap_or(1.0);
+                (o.offset_n + o.amplitude_n * (w * t).sin(), o.amplitude_n * w * (w * t).cos())
+            }
+        }
+    };
+    for _ in 0..ticks {
+        let reading = lp.read();
+        let t = reading.t - reached;
+        let (target, rate) = target_at(t);
+        let xy = path.as_ref().map_or([start_tip[0], start_tip[1]], |p| p.sample(t));
+        match tracking_command(
+            &lp,
+            law.as_mut(),
+            job.controller,
+            &reading,
+            target,
+            rate,
+            xy,
+            start_tip[2],
+            &mut z_command,
+        )
+        .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
+        {
+            Ok(()) => {}
+            Err(e @ (ExperimentError::Kinematics(_) | ExperimentError::Arm(_))) => {
+                run.aborted = Some(format!("at t = {:.2} s: {e}", reading.t));
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    finish(
+        run,
+        lp,
+        clock,
+        frequency.map(|f| {
+            (
+                f,
+                reached
+                    + match spec {
+                        TrackingSpec::Sinusoid(o) => o.settle_s,
+                        TrackingSpec::Sliding(_) => 0.0,
+                    },
+            )
+        }),
+    )
+}
+
+/// Joint targets and commanded tip position for one tracking tick.
+#[allow(clippy::too_many_arguments)]
+fn tracking_command(
+    lp: &ControlLoop,
+    law: &mut dyn ForceLaw,
+    controller: Controller,
+    reading: &Reading,
+    target: f64,
+    rate: f64,
+    xy: [f64; 2],
+    contact_z: f64,
+    z_command: &mut f64,
+) -> Result<([f64; 3], [f64; 3]), ExperimentError> {
+    let input = |read_coordinate| ForceLawInput {
+        target_force: target,
+        target_force_rate: rate,
+        measured_force: reading.force,
+        read_coordinate,
+    };
+    match controller {
+        Controller::ThesisJoint => {
+            // q1, q2 from the IK of the path at the contact height; the PI acts on q3 alone,
+            // so the tip's true position drifts wherever the surface is not at that height.
+            let outer = lp.ik([xy[0], xy[1], contact_z])?;
+            let q3 = law.command(&input(reading.q[2]));
+            let q = [outer[0], outer[1], q3];
+            Ok((q, lp.fk(&q)))
+        }
+        Controller::ThesisCartesian => {
+            let z = law.command(&input(reading.tip[2]));
+            let p = [xy[0], xy[1], z];
+            Ok((lp.ik(p)?, p))
+        }
+        Controller::Adaptive => {
+            // The adaptive law's model x[k+1] = x[k] + u[k] holds for the commanded coordinate:
+            // on a compliant insertion the read tip stops at the surface while the command goes on.
+            let z = law.command(&input(*z_command));
+            *z_command = z;
+            let p = [xy[0], xy[1], z];
+            Ok((lp.ik(p)?, p))
+        }
+    }
+}
+
+fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, f64)>) -> Result<Run, ExperimentError> {
+    run.safety = lp.safety;
+    run.rows = lp.rows;
+    if let Some(start) = run.approach_reached_s {
+        let t: Vec<f64> = run.rows.iter().map(|r| r.t).collect();
+        let f: Vec<f64> = run.rows.iter().map(|r| r.f_read).collect();
+        let target: Vec<f64> = run.rows.iter().map(|r| r.f_target).collect();
+        run.metrics = tracking_metrics(&t, &f, &target, start).ok();
+        if let Some((frequency, fit_start)) = sinusoid {
+            run.response = frequency_response(&t, &f, &target, frequency, fit_start).ok();
+        }
+    }
+    run.wall_s = clock.elapsed().as_secs_f64();
+    Ok(run)
+}
+
+impl ControlLoop {
+    /// Current joint readings.
+    pub(crate) fn read_joints(&self) -> [f64; 3] {
+        self.scene.arm.joint_positions(&self.state, &self.scene.model)
+    }
+
+    /// The joint targets now set (the last command).
+    pub(crate) fn commanded_or_read(&self) -> [f64; 3] {
+        self.scene.arm.joints.map(|j| self.state.joint_target(j))
+    }
+}

@@ -1,0 +1,83 @@
+//! The thesis experiments (§4.3, chapter 5) run in-process: a synchronous force-control loop
+//! at a configurable rate (default 100 Hz, the thesis scripts' rate) over the 1 kHz physics.
+//!
+//! Each control tick reads the tip-joint force sensor (through its [`SensorModelConfig`]),
+//! filters world-z force with a moving average (N = 10), runs the law, maps the command through
+//! the probe inverse kinematics and sets the three joint targets; then the physics advances to
+//! the next tick. Every tick appends a [`Row`].
+//!
+//! * [`approach`]: §4.3.1, reach 2 N, hold, then lower targets (1.5 N, 1 N).
+//! * [`sliding`] with [`Controller::ThesisJoint`] or [`Controller::ThesisCartesian`] (or
+//!   [`Controller::Adaptive`]): Test 1 / Test 2.1, constant 2 N along the five waypoints.
+//! * [`sinusoid`]: Test 2.2, F*(t) = 2 + 0.5 sin(2πft) at q1 = 0, q2 = −20°.
+//!
+//! Runs are independent (each owns its model and state) and run in parallel with rayon;
+//! results are ordered by run index, so the output is deterministic.
+
+mod csv;
+mod experiments;
+mod run;
+mod scene;
+mod summary;
+
+pub use csv::{CSV_HEADER, write_csv};
+pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
+pub use run::{Controller, LoopOptions, Row, Run, RunMetrics, Safety, SinusoidResponse};
+pub use scene::{
+    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, Surface, build_scene,
+    compliant_insertion_gains,
+};
+pub use summary::{Comparison, ConditionSummary, Summary, summarize};
+
+pub use psm::sensor_model::SensorModelConfig;
+
+/// Why an experiment could not run. Every message names the option, body or stage at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// An option is out of range.
+    #[error("experiment option '{field}': {reason}")]
+    InvalidOption {
+        /// The option, e.g. "rate_hz".
+        field: &'static str,
+        /// What is wrong and what is accepted.
+        reason: String,
+    },
+    /// The scene could not be built.
+    #[error("building the scene: {0}")]
+    Model(#[from] sim_core::ModelError),
+    /// The physics failed (diverged).
+    #[error("simulating: {0}")]
+    Sim(#[from] sim_core::SimError),
+    /// The arm rejected a parameter or target.
+    #[error("probe PSM: {0}")]
+    Arm(#[from] psm::arm::ArmError),
+    /// A commanded tip position is out of reach.
+    #[error("inverse kinematics: {0}")]
+    Kinematics(#[from] psm::kinematics::KinematicsError),
+    /// The sensor model rejected its configuration.
+    #[error("sensor: {0}")]
+    Sensor(#[from] psm::sensor_model::SensorModelError),
+    /// A control building block rejected its configuration.
+    #[error("controller: {0}")]
+    Control(String),
+    /// Metrics or statistics could not be computed.
+    #[error("metrics: {0}")]
+    Metrics(#[from] crate::metrics::MetricsError),
+    /// Writing an output file failed.
+    #[error("writing '{path}': {source}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+impl ExperimentError {
+    pub(crate) fn invalid(field: &'static str, reason: impl Into<String>) -> Self {
+        Self::InvalidOption { field, reason: reason.into() }
+    }
+    pub(crate) fn control(e: impl std::fmt::Display) -> Self {
+        Self::Control(e.to_string())
+    }
+}

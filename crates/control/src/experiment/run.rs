@@ -1,0 +1,292 @@
+//! The synchronous control loop over the physics, and what one run records.
+
+use super::ExperimentError;
+use super::scene::{Body, Scene};
+use crate::filter::MovingAverage;
+use crate::metrics::{FrequencyResponse, TrackingMetrics};
+use psm::kinematics::{Point3, ProbePsm};
+use psm::sensor_model::SensorModelConfig;
+use serde::Serialize;
+use sim_core::prelude::*;
+
+/// Which force law drives the press coordinate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Controller {
+    /// Thesis Fig. 4.19: q3 = q3_read + PI(F* − F); q1, q2 from the IK of the path.
+    ThesisJoint,
+    /// Thesis Fig. 4.21: X, Y from the path, Z = Z_read + PI(F* − F), through the probe IK.
+    ThesisCartesian,
+    /// Beyond the thesis: [`crate::adaptive::AdaptiveForceLaw`] on Z, Cartesian structure.
+    Adaptive,
+}
+
+impl Controller {
+    /// Lower-case name used in condition keys.
+    pub fn name(self) -> &'static str {
+        match self {
+            Controller::ThesisJoint => "joint",
+            Controller::ThesisCartesian => "cartesian",
+            Controller::Adaptive => "adaptive",
+        }
+    }
+}
+
+/// Settings of the control loop shared by all experiments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopOptions {
+    /// Control rate (Hz); a whole number of 1 ms physics steps per tick. Default 100.
+    pub rate_hz: f64,
+    /// Moving-average window on the force (ticks). Default 10 (thesis).
+    pub filter_window: usize,
+    /// What the force sensor adds to the truth (noise σ, latency, ...). Default ideal.
+    pub sensor: SensorModelConfig,
+    /// Insertion PD stiffness (N/m), see [`super::compliant_insertion_gains`]. Default 200.
+    pub insertion_stiffness: f64,
+    /// Contact force that flags a run as unsafe (N). Default 6.
+    pub force_limit: f64,
+    /// Gap between ball and surface at the start (m). Default 2 mm.
+    pub gap: f64,
+    /// Approach insertion step Δl per tick (m). Default 0.1 mm: with the ~200 N/m insertion
+    /// in series with the body, 0.02 N per tick, a fifth of the band half-width.
+    pub approach_step: f64,
+    /// Approach band half-width ΔF (N). Default 0.1.
+    pub approach_tolerance: f64,
+    /// Consecutive ticks in the band to finish the approach. Default 10.
+    pub approach_count: u32,
+    /// Longest approach (s) before it counts as failed. Default 20.
+    pub approach_timeout_s: f64,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        Self {
+            rate_hz: 100.0,
+            filter_window: 10,
+            sensor: SensorModelConfig::default(),
+            insertion_stiffness: 200.0,
+            force_limit: 6.0,
+            gap: 0.002,
+            approach_step: 1e-4,
+            approach_tolerance: 0.1,
+            approach_count: 10,
+            approach_timeout_s: 20.0,
+        }
+    }
+}
+
+/// One control tick's record (forces N, positions m in the PSM base frame, joints rad/m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Row {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Filtered sensor force, world z (what the law sees).
+    pub f_read: f64,
+    /// Target force.
+    pub f_target: f64,
+    /// `f_target − f_read`.
+    pub error: f64,
+    /// Commanded tip x.
+    pub x_des: f64,
+    /// Commanded tip y.
+    pub y_des: f64,
+    /// Commanded tip z.
+    pub z_des: f64,
+    /// Simulated tip x.
+    pub x_read: f64,
+    /// Simulated tip y.
+    pub y_read: f64,
+    /// Simulated tip z.
+    pub z_read: f64,
+    /// Outer yaw read.
+    pub q1: f64,
+    /// Outer pitch read.
+    pub q2: f64,
+    /// Insertion read.
+    pub q3: f64,
+}
+
+/// Safety record of a run, checked every physics step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Safety {
+    /// Largest ground-truth contact force magnitude on the tip (N).
+    pub max_contact_force_n: f64,
+    /// Whether it exceeded the force limit.
+    pub force_limit_exceeded: bool,
+    /// Deepest the bottom of the ball went below the local surface (m); resting on the
+    /// surface it is the contact's compression.
+    pub max_penetration_m: f64,
+    /// Whether the ball went more than its radius below the surface (centre below it).
+    pub penetrated: bool,
+}
+
+/// Tracking metrics of a run (after the approach).
+pub type RunMetrics = TrackingMetrics;
+
+/// Gain and phase of a sinusoid run.
+pub type SinusoidResponse = FrequencyResponse;
+
+/// One run of one condition.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    /// Experiment name.
+    pub experiment: &'static str,
+    /// Body.
+    pub body: Body,
+    /// Controller (the approach experiment records the thesis Cartesian law's body gains).
+    pub controller: Controller,
+    /// Index within its condition.
+    pub index: usize,
+    /// Seed of this run's variation and sensor noise.
+    pub seed: u64,
+    /// What varied in this run, in words.
+    pub variation: String,
+    /// Target frequency (Hz) of a sinusoid run.
+    pub frequency_hz: Option<f64>,
+    /// Per-tick rows.
+    #[serde(skip)]
+    pub rows: Vec<Row>,
+    /// Time (s) at which the approach reached its target, if it did.
+    pub approach_reached_s: Option<f64>,
+    /// Metrics over the rows after the approach.
+    pub metrics: Option<RunMetrics>,
+    /// Gain/phase for a sinusoid run.
+    pub response: Option<SinusoidResponse>,
+    /// Safety record.
+    pub safety: Safety,
+    /// Why the run stopped early (an unreachable target, a failed approach), if it did.
+    pub aborted: Option<String>,
+    /// Wall-clock time of the run (s).
+    pub wall_s: f64,
+}
+
+/// One tick's reading.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Reading {
+    pub t: f64,
+    pub force: f64,
+    pub q: [f64; 3],
+    pub tip: [f64; 3],
+}
+
+/// A scene being driven: state, filter, rows, safety.
+pub(crate) struct ControlLoop {
+    pub scene: Scene,
+    pub state: State,
+    pub probe: ProbePsm,
+    filter: MovingAverage,
+    steps_per_tick: usize,
+    force_limit: f64,
+    pub rows: Vec<Row>,
+    pub safety: Safety,
+}
+
+impl ControlLoop {
+    pub fn new(scene: Scene, options: &LoopOptions) -> Result<Self, ExperimentError> {
+        let dt = scene.model.dt();
+        let rate = options.rate_hz;
+        let steps = (1.0 / (rate * dt)).round();
+        // Whole steps per tick; 1e-6 relative slack absorbs the round-off of 1/(rate·dt).
+        if !(rate.is_finite() && rate > 0.0 && steps >= 1.0 && (steps * dt * rate - 1.0).abs() < 1e-6) {
+            return Err(ExperimentError::invalid(
+                "rate_hz",
+                format!("must divide the {:.0} Hz physics rate into whole steps, got {rate}", 1.0 / dt),
+            ));
+        }
+        let filter = MovingAverage::new(options.filter_window)
+            .map_err(|e| ExperimentError::invalid("filter_window", e.to_string()))?;
+        if !(options.force_limit.is_finite() && options.force_limit > 0.0) {
+            return Err(ExperimentError::invalid("force_limit", format!("must be > 0, got {}", options.force_limit)));
+        }
+        let state = State::new(&scene.model);
+        Ok(Self {
+            scene,
+            state,
+            probe: ProbePsm::new(),
+            filter,
+            steps_per_tick: steps as usize,
+            force_limit: options.force_limit,
+            rows: Vec::new(),
+            safety: Safety::default(),
+        })
+    }
+
+    /// Control period (s).
+    pub fn dt(&self) -> f64 {
+        self.steps_per_tick as f64 * self.scene.model.dt()
+    }
+
+    /// Reads the sensor (filtered), joints and tip for this tick.
+    pub fn read(&mut self) -> Reading {
+        let raw = self.scene.sensor.last().z;
+        let force = self.filter.update(raw);
+        let q = self.scene.arm.joint_positions(&self.state, &self.scene.model);
+        let tip = self.scene.arm.tip_position(&self.state);
+        let tip_base = self.scene.arm.base.to_base(&Point3::new(tip.x, tip.y, tip.z));
+        Reading { t: self.state.time(), force, q, tip: [tip_base.x, tip_base.y, tip_base.z] }
+    }
+
+    /// Records the tick, sets the joint targets `q` and advances the physics one tick.
+    pub fn apply(
+        &mut self,
+        reading: &Reading,
+        target: f64,
+        q: [f64; 3],
+        desired: [f64; 3],
+    ) -> Result<(), ExperimentError> {
+        self.rows.push(Row {
+            t: reading.t,
+            f_read: reading.force,
+            f_target: target,
+            error: target - reading.force,
+            x_des: desired[0],
+            y_des: desired[1],
+            z_des: desired[2],
+            x_read: reading.tip[0],
+            y_read: reading.tip[1],
+            z_read: reading.tip[2],
+            q1: reading.q[0],
+            q2: reading.q[1],
+            q3: reading.q[2],
+        });
+        self.scene.probe_limits_check(&q)?;
+        self.scene.arm.set_joint_positions(&mut self.state, q)?;
+        for _ in 0..self.steps_per_tick {
+            step(&self.scene.model, &mut self.state)?;
+            self.scene.sensor.update(&self.state);
+            self.check_safety();
+        }
+        Ok(())
+    }
+
+    /// Tip position (base frame) that joint vector `q` commands.
+    pub fn fk(&self, q: &[f64; 3]) -> [f64; 3] {
+        let p = self.probe.fk(q);
+        [p.x, p.y, p.z]
+    }
+
+    /// Joints for a base-frame tip position.
+    pub fn ik(&self, p: [f64; 3]) -> Result<[f64; 3], ExperimentError> {
+        Ok(self.probe.ik(&Point3::new(p[0], p[1], p[2]))?)
+    }
+
+    fn check_safety(&mut self) {
+        let contact = self.scene.sensor.ground_truth_contact(&self.state).length();
+        let s = &mut self.safety;
+        s.max_contact_force_n = s.max_contact_force_n.max(contact);
+        s.force_limit_exceeded |= contact > self.force_limit;
+        let tip = self.scene.arm.tip_position(&self.state);
+        if let Some(surface) = self.scene.surface.height_under(&self.state, tip) {
+            let radius = sim_core::scenes::PROBE_RADIUS;
+            let depth = surface - (tip.z - radius);
+            s.max_penetration_m = s.max_penetration_m.max(depth);
+            s.penetrated |= depth > radius;
+        }
+    }
+}
+
+impl Scene {
+    fn probe_limits_check(&self, q: &[f64; 3]) -> Result<(), ExperimentError> {
+        Ok(psm::kinematics::ProbeLimits::probe_psm().check(q)?)
+    }
+}

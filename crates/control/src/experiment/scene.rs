@@ -1,0 +1,282 @@
+//! The three thesis bodies placed under a probe PSM so that the thesis path lies on their top.
+//!
+//! Frames: the PSM base frame has the world's orientation (shaft along −z at q1 = q2 = 0) and
+//! its origin, the RCM, [`RCM_ABOVE_SURFACE`] above the body's nominal top. Path waypoints are
+//! base-frame (x, y); every body is centred on the path's bounding-box centre [`PATH_CENTRE`].
+
+use super::ExperimentError;
+use psm::arm::{JointGains, ProbePsmBuilder, ProbePsmHandle, default_gains};
+use psm::kinematics::{Isometry3, Point3, ProbePsm, PsmBase};
+use psm::sensor::JointWrenchSensor;
+use psm::sensor_model::SensorModelConfig;
+use serde::Serialize;
+use sim_core::prelude::*;
+use sim_core::scenes::PROBE_RADIUS;
+
+/// Centre (base frame x, y, m) of the bounding box of the thesis path's five waypoints.
+pub const PATH_CENTRE: [f64; 2] = [-0.005, 0.025];
+/// Height of the RCM above the body's nominal top (m): the ball then works 0.15–0.20 m from
+/// the RCM, inside the probe PSM's 0.0244–0.2644 m reach for every waypoint ±1 cm.
+pub const RCM_ABOVE_SURFACE: f64 = 0.16;
+/// Tilt of the cylinder's top about the world x axis (rad): "slightly rotated" Cyl02; 3° makes
+/// the top rise 6.8 mm over the path's 13 cm extent in y.
+pub const CYLINDER_TILT: f64 = 3.0 * std::f64::consts::PI / 180.0;
+
+/// A thesis body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Body {
+    /// Static rigid cylinder, r 12 cm, top tilted by [`CYLINDER_TILT`].
+    Cylinder,
+    /// 25 × 25 × 5 cm sponge, a 9 × 9 × 5 lattice with the thesis sponge's material, on a table.
+    Sponge,
+    /// 30 × 30 cm cloth of 30 × 30 nodes pinned at its four corners.
+    Cloth,
+}
+
+impl Body {
+    /// All bodies, in the thesis's order.
+    pub const ALL: [Body; 3] = [Body::Cylinder, Body::Sponge, Body::Cloth];
+
+    /// Lower-case name, as used in file names and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Body::Cylinder => "cylinder",
+            Body::Sponge => "sponge",
+            Body::Cloth => "cloth",
+        }
+    }
+
+    /// Parses [`Self::name`].
+    pub fn parse(name: &str) -> Option<Body> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// The matching Table G.1 row.
+    pub fn thesis_body(self) -> crate::force_law::ThesisBody {
+        match self {
+            Body::Cylinder => crate::force_law::ThesisBody::Cylinder,
+            Body::Sponge => crate::force_law::ThesisBody::Sponge,
+            Body::Cloth => crate::force_law::ThesisBody::Cloth,
+        }
+    }
+
+    /// World height of the body's nominal (undeformed, untilted) top (m).
+    fn top_z(self) -> f64 {
+        match self {
+            Body::Cylinder => 0.05,
+            Body::Sponge => SPONGE_SIZE[2],
+            Body::Cloth => CLOTH_Z,
+        }
+    }
+}
+
+const SPONGE_SIZE: [f64; 3] = [0.25, 0.25, 0.05];
+const SPONGE_COUNTS: [usize; 3] = [9, 9, 5];
+/// The thesis sponge (10 × 10 × 5 cm) weighs 0.1 kg; the same density over 25 × 25 cm.
+const SPONGE_MASS: f64 = 0.1 * 6.25;
+const CLOTH_Z: f64 = 0.1;
+const CLOTH_SIZE: f64 = 0.24;
+const CLOTH_NODES: usize = 24;
+const CLOTH_ITERATIONS: u32 = 8;
+const CYLINDER_RADIUS: f64 = 0.12;
+const CYLINDER_HALF_HEIGHT: f64 = 0.02;
+
+/// Where the tip may be checked against the body's surface.
+#[derive(Debug, Clone)]
+pub enum Surface {
+    /// A plane through `point` (world) with unit `normal`.
+    Plane {
+        /// A point of the plane.
+        point: Vector,
+        /// Upward unit normal.
+        normal: Vector,
+    },
+    /// The deformed top of a soft body: its top nodes, `spacing` apart.
+    Nodes {
+        /// The soft body.
+        soft: SoftBodyId,
+        /// Indices of the top-surface nodes.
+        nodes: Vec<usize>,
+        /// Horizontal node spacing (m).
+        spacing: f64,
+    },
+}
+
+impl Surface {
+    /// World height of the surface under the horizontal position of `p`, or `None` where
+    /// no surface node lies within one spacing (off the body).
+    ///
+    /// For a soft body it is the *lowest* top node within one spacing: the ball rests above
+    /// the nodes around it, so its centre below all of them means it went through the mesh.
+    pub fn height_under(&self, state: &State, p: Vector) -> Option<f64> {
+        match self {
+            Surface::Plane { point, normal } => {
+                Some(point.z - (normal.x * (p.x - point.x) + normal.y * (p.y - point.y)) / normal.z)
+            }
+            Surface::Nodes { soft, nodes, spacing } => {
+                let positions = &state.soft_body(*soft).positions;
+                nodes
+                    .iter()
+                    .map(|&i| positions[i])
+                    .filter(|n| (n.x - p.x).hypot(n.y - p.y) <= *spacing)
+                    .map(|n| n.z)
+                    .reduce(f64::min)
+            }
+        }
+    }
+}
+
+/// A built experiment scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Which body.
+    pub body: Body,
+    /// The compiled model.
+    pub model: Model,
+    /// The probe PSM.
+    pub arm: ProbePsmHandle,
+    /// The force sensor on the tip joint.
+    pub sensor: JointWrenchSensor,
+    /// The body's surface, for the penetration check.
+    pub surface: Surface,
+    /// Initial joints: above the start point, `gap` above the surface.
+    pub initial_q: [f64; 3],
+}
+
+/// How the arm is placed and driven.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSetup {
+    /// Base-frame (x, y) of the tip at the start, or `None` to start at the given
+    /// outer angles.
+    pub start_xy: Option<[f64; 2]>,
+    /// Outer yaw and pitch (rad) used when `start_xy` is `None`.
+    pub start_angles: [f64; 2],
+    /// Gap (m) between the ball and the nominal surface at the start, along the shaft.
+    pub gap: f64,
+    /// PD gains of the three joints.
+    pub gains: [JointGains; 3],
+}
+
+/// The arm's PD gains for the force experiments: yaw and pitch as [`default_gains`], the
+/// insertion a critically damped `stiffness` (N/m) on its 0.226 kg stage.
+///
+/// Why compliant: the thesis law `x_des = x_read + PI(e)` adds the PI output to the *read*
+/// coordinate, so at equilibrium the position loop's deflection is the PI output and the
+/// force is `K·PI(e)`: the loop gain per tick is K·kp. With Table G.1's kp = 1.5e-3 m/N and the
+/// 4.5-tick lag of the N = 10 moving average, it is stable only for K of a few hundred N/m;
+/// the default insertion (1.45e5 N/m) would make K·kp ≈ 200.
+pub fn compliant_insertion_gains(stiffness: f64) -> [JointGains; 3] {
+    let mut gains = default_gains();
+    let moving_mass = psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS;
+    gains[2] = JointGains { stiffness, damping: 2.0 * (stiffness * moving_mass).sqrt(), max_force: f64::INFINITY };
+    gains
+}
+
+fn base_for(body: Body) -> PsmBase {
+    PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z() + RCM_ABOVE_SURFACE))
+}
+
+/// Builds `body`'s scene with the arm placed per `setup` and a sensor per `sensor`.
+pub fn build_scene(body: Body, setup: &ArmSetup, sensor: SensorModelConfig) -> Result<Scene, ExperimentError> {
+    if !(setup.gap.is_finite() && setup.gap >= 0.0) {
+        return Err(ExperimentError::invalid("gap", format!("must be finite and >= 0, got {}", setup.gap)));
+    }
+    let mut b = ModelBuilder::new();
+    let base = base_for(body);
+    let [cx, cy] = PATH_CENTRE;
+    let top = body.top_z();
+    let surface = match body {
+        Body::Cylinder => {
+            let rotation = Rotation::from_axis_angle(Vector::X, CYLINDER_TILT);
+            let top_centre = Vector::new(cx, cy, top);
+            let centre = top_centre - rotation * Vector::new(0.0, 0.0, CYLINDER_HALF_HEIGHT);
+            b.add_body(
+                RigidBodyDesc::fixed("cylinder").pose(Pose::from_parts(centre, rotation)).collider(
+                    ColliderDesc::new(Shape::Cylinder {
+                        radius: CYLINDER_RADIUS,
+                        half_height: CYLINDER_HALF_HEIGHT,
+                        axis: Axis::Z,
+                    })
+                    .friction(0.5),
+                ),
+            );
+            Surface::Plane { point: top_centre, normal: rotation * Vector::Z }
+        }
+        Body::Sponge => {
+            b.add_body(
+                RigidBodyDesc::fixed("table")
+                    .translation(Vector::new(cx, cy, -0.01))
+                    .collider(ColliderDesc::cuboid(0.3, 0.3, 0.01).friction(0.5)),
+            );
+            let [sx, sy, sz] = SPONGE_SIZE;
+            let spec = LatticeSpec {
+                min_corner: Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0),
+                size: Vector::new(sx, sy, sz),
+                counts: SPONGE_COUNTS,
+            };
+            let desc = SoftBodyDesc::lattice_bullet("sponge", spec, SPONGE_MASS, SoftMaterial::thesis_sponge());
+            let nodes = top_nodes(&desc.nodes, top);
+            let soft = b.add_soft_body(desc);
+            Surface::Nodes { soft, nodes, spacing: sx / (SPONGE_COUNTS[0] - 1) as f64 }
+        }
+        Body::Cloth => {
+            let desc = SoftBodyDesc::cloth(
+                "cloth",
+                Vector::new(cx, cy, CLOTH_Z),
+                CLOTH_SIZE,
+                CLOTH_SIZE,
+                [CLOTH_NODES, CLOTH_NODES],
+                0.05,
+            )
+            .material(SoftMaterial {
+                k_lst: 1.0,
+                k_dp: 0.01,
+                piterations: CLOTH_ITERATIONS,
+                ..SoftMaterial::default()
+            });
+            let nodes = (0..desc.nodes.len()).collect();
+            let soft = b.add_soft_body(desc);
+            Surface::Nodes { soft, nodes, spacing: CLOTH_SIZE / (CLOTH_NODES - 1) as f64 }
+        }
+    };
+    let initial_q = initial_joints(body, setup)?;
+    let arm = ProbePsmBuilder::new(base).initial_q(initial_q).gains(setup.gains).add_to(&mut b)?;
+    let model = b.build()?;
+    let sensor = JointWrenchSensor::with_model(&arm, &model, sensor)?;
+    Ok(Scene { body, model, arm, sensor, surface, initial_q })
+}
+
+fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
+    // Lattice nodes are placed at exact multiples of the spacing; 1 µm separates the top layer.
+    nodes.iter().enumerate().filter(|(_, n)| n.z >= top - 1e-6).map(|(i, _)| i).collect()
+}
+
+/// Height (base frame) of the nominal surface under base-frame (x, y).
+fn nominal_surface_z(body: Body, _x: f64, y: f64) -> f64 {
+    let tilt = if body == Body::Cylinder { CYLINDER_TILT.tan() * (y - PATH_CENTRE[1]) } else { 0.0 };
+    -RCM_ABOVE_SURFACE + tilt
+}
+
+fn initial_joints(body: Body, setup: &ArmSetup) -> Result<[f64; 3], ExperimentError> {
+    let probe = ProbePsm::new();
+    match setup.start_xy {
+        Some([x, y]) => {
+            // Ball centre one radius plus the gap above the surface, on the way down the shaft.
+            let contact = Point3::new(x, y, nominal_surface_z(body, x, y) + PROBE_RADIUS);
+            let direction = contact.coords.normalize();
+            let start = Point3::from(contact.coords - direction * setup.gap);
+            Ok(probe.ik(&start)?)
+        }
+        None => {
+            let [q1, q2] = setup.start_angles;
+            let shaft = psm::kinematics::rcm::shaft_direction(q1, q2);
+            // Distance along the shaft at which the ball touches the nominal surface; the
+            // tilted cylinder's height depends on y, so evaluate it once more where the first
+            // guess lands (the tilt changes the height by < 1 mm over that correction).
+            let touch = |y: f64| (nominal_surface_z(body, 0.0, y) + PROBE_RADIUS) / shaft.z;
+            let distance = touch(touch(PATH_CENTRE[1]) * shaft.y) - setup.gap;
+            Ok([q1, q2, distance - psm::kinematics::probe::ball_distance(0.0)])
+        }
+    }
+}
