@@ -1,0 +1,135 @@
+//! The thesis experiments end to end on the simulated probe PSM: tracking against the thesis's
+//! figures, the approach, determinism and the CSV layout.
+
+use control::experiment::*;
+
+/// The thesis's mean |F − F*| of the Cartesian hybrid control on the rigid cylinder (N).
+const THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR: f64 = 0.029;
+
+#[test]
+fn cartesian_control_on_the_cylinder_tracks_2n_better_than_the_thesis() {
+    // The full thesis timing (6 s per segment): the cylinder runs in ~1 s of wall time.
+    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let run = run_variation(Body::Cylinder, Controller::ThesisCartesian, 0, &options).unwrap();
+    assert_eq!(run.aborted, None);
+    let m = run.metrics.expect("the approach reached 2 N");
+    eprintln!("cartesian cylinder: {m:?}, safety {:?}, wall {:.2} s", run.safety, run.wall_s);
+    // 4 segments × 6 s at 100 Hz after the approach.
+    assert_eq!(m.samples, 2400);
+    assert!(
+        m.mean_abs_error < THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR,
+        "mean |e| {} N is not below the thesis's {THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR} N",
+        m.mean_abs_error
+    );
+    // The path really was followed: the tip ends at the last waypoint. The compliant
+    // insertion deflects ~1 cm (2 N / 200 N/m) along a shaft tilted ~10° there, so the read
+    // x, y may sit up to ~2 mm off the command; 5 mm bounds that with margin yet is far below
+    // the 12 cm between the last two waypoints.
+    let last = run.rows.last().unwrap();
+    assert!((last.x_read - 0.02).hypot(last.y_read + 0.02) < 5e-3, "ended at ({}, {})", last.x_read, last.y_read);
+    assert!(!run.safety.penetrated);
+}
+
+#[test]
+fn approach_reaches_2n_then_the_lower_targets() {
+    let options = ApproachOptions { hold_s: 1.0, ..ApproachOptions::default() };
+    let runs = approach(&[Body::Cylinder], &options, &|| {}).unwrap();
+    let run = &runs[0];
+    eprintln!(
+        "approach: reached 2 N at {:?} s, aborted {:?}, safety {:?}",
+        run.approach_reached_s, run.aborted, run.safety
+    );
+    assert_eq!(run.aborted, None);
+    assert!(run.approach_reached_s.is_some());
+    let tolerance = options.control.approach_tolerance;
+    for &target in &options.targets {
+        // Over each hold the insertion is fixed against a rigid body, so the filtered force is
+        // static; the approach only finishes after 10 consecutive ticks inside ±ΔF, so the
+        // held mean lies inside the band.
+        let held: Vec<f64> = run.rows.iter().filter(|r| r.f_target == target).map(|r| r.f_read).collect();
+        let tail = &held[held.len() - 50..];
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        eprintln!("target {target} N: held mean {mean:.4} N");
+        assert!((mean - target).abs() < tolerance, "target {target} N, held {mean} N");
+    }
+    assert!(run.safety.max_contact_force_n < options.control.force_limit);
+}
+
+#[test]
+fn same_seed_gives_identical_rows_and_another_seed_differs() {
+    let mut options = SlidingOptions { segment_s: 0.5, runs: 2, seed: 7, ..SlidingOptions::default() };
+    // Noise makes the seed matter beyond the path offset.
+    options.control.sensor.noise_std = 0.01;
+    let a = sliding(&[Body::Cylinder], &[Controller::ThesisCartesian], &options, &|| {}).unwrap();
+    let b = sliding(&[Body::Cylinder], &[Controller::ThesisCartesian], &options, &|| {}).unwrap();
+    assert_eq!(a.len(), 2);
+    for (ra, rb) in a.iter().zip(&b) {
+        assert_eq!(ra.index, rb.index);
+        assert!(!ra.rows.is_empty());
+        assert_eq!(ra.rows, rb.rows, "run {} differs between identical batches", ra.index);
+    }
+    // The parallel batch equals the same run done alone.
+    let alone = run_variation(Body::Cylinder, Controller::ThesisCartesian, 1, &options).unwrap();
+    assert_eq!(alone.rows, a[1].rows);
+    options.seed = 8;
+    let c = run_variation(Body::Cylinder, Controller::ThesisCartesian, 1, &options).unwrap();
+    assert_ne!(c.rows, a[1].rows);
+}
+
+#[test]
+fn csv_has_the_specified_columns_and_one_line_per_tick() {
+    let options = SlidingOptions { segment_s: 0.25, runs: 1, ..SlidingOptions::default() };
+    let run = run_variation(Body::Cylinder, Controller::ThesisJoint, 0, &options).unwrap();
+    let dir = std::env::temp_dir().join(format!("probesim-exp-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run-0.csv");
+    write_csv(&path, &run.rows).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header,
+        ["t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2", "q3"]
+    );
+    let body: Vec<&str> = lines.collect();
+    assert_eq!(body.len(), run.rows.len());
+    let first: Vec<f64> = body[1].split(',').map(|v| v.parse().unwrap()).collect();
+    let r = run.rows[1];
+    // Shortest round-trip decimals: the values read back exactly.
+    assert_eq!(
+        first,
+        [r.t, r.f_read, r.f_target, r.error, r.x_des, r.y_des, r.z_des, r.x_read, r.y_read, r.z_read, r.q1, r.q2, r.q3]
+    );
+}
+
+#[test]
+fn summary_compares_cartesian_with_joint_per_body() {
+    let options = SlidingOptions { segment_s: 0.25, runs: 2, ..SlidingOptions::default() };
+    let runs =
+        sliding(&[Body::Cylinder], &[Controller::ThesisCartesian, Controller::ThesisJoint], &options, &|| {}).unwrap();
+    let summary = summarize("cartesian", &runs);
+    assert_eq!(summary.conditions.len(), 2);
+    assert!(summary.conditions.iter().all(|c| c.runs == 2 && c.error_integral_ns.len() == 2));
+    assert_eq!(summary.comparisons.len(), 1);
+    let cmp = &summary.comparisons[0];
+    assert_eq!((cmp.a.as_str(), cmp.b.as_str()), ("cartesian/cylinder/cartesian", "joint/cylinder/joint"));
+    // Two pairs: the exact two-sided signed-rank p value is 0.5 or 1 (never below 0.5).
+    let p = cmp.p_value.expect("two non-zero differences give a p value");
+    assert!(p >= 0.5 && p <= 1.0, "p = {p}");
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let mut options = SlidingOptions { runs: 0, ..SlidingOptions::default() };
+    assert!(matches!(
+        sliding(&[Body::Cylinder], &[Controller::ThesisJoint], &options, &|| {}),
+        Err(ExperimentError::InvalidOption { field: "runs", .. })
+    ));
+    options.runs = 1;
+    options.control.rate_hz = 300.0;
+    assert!(matches!(
+        run_variation(Body::Cylinder, Controller::ThesisJoint, 0, &options),
+        Err(ExperimentError::InvalidOption { field: "rate_hz", .. })
+    ));
+}
