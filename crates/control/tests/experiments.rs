@@ -116,7 +116,7 @@ fn summary_compares_cartesian_with_joint_per_body() {
     assert_eq!((cmp.a.as_str(), cmp.b.as_str()), ("cartesian/cylinder/cartesian", "joint/cylinder/joint"));
     // Two pairs: the exact two-sided signed-rank p value is 0.5 or 1 (never below 0.5).
     let p = cmp.p_value.expect("two non-zero differences give a p value");
-    assert!(p >= 0.5 && p <= 1.0, "p = {p}");
+    assert!((0.5..=1.0).contains(&p), "p = {p}");
 }
 
 #[test]
