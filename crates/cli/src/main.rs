@@ -25,6 +25,8 @@ enum Command {
     Psm(commands::psm::PsmArgs),
     /// Check AMBF description (ADF) files: what they build, with warnings.
     Scene(commands::scene::SceneArgs),
+    /// Run a thesis experiment (approach, joint, cartesian, sinusoid): CSVs and a JSON summary.
+    Experiment(commands::experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => commands::bench::run(args, &mut stdout),
         Command::Psm(args) => commands::psm::run(args, &mut stdout),
         Command::Scene(args) => commands::scene::run(args, &mut stdout),
+        Command::Experiment(args) => commands::experiment::run(args, &mut stdout),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

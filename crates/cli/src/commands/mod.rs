@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod experiment;
 pub mod psm;
 pub mod run;
 pub mod scene;

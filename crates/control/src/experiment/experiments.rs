@@ -410,7 +410,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
                 .map(|w| [w[0] + offset[0], w[1] + offset[1]])
                 .collect();
             let duration = o.segment_s * (path.len() - 1) as f64;
-            let name = if job.controller == Controller::ThesisJoint { "joint" } else { "cartesian" };
+            let name = job.controller.name();
             let variation = format!("path offset ({:+.4}, {:+.4}) m", offset[0], offset[1]);
             (Some(path.clone()), StartPose::Xy(path[0]), o.target_force, duration, name, variation, None)
         }

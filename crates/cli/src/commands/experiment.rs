@@ -1,0 +1,197 @@
+//! `probesim experiment`: the thesis experiments, one CSV per run and a JSON summary.
+
+use crate::error::CliError;
+use control::experiment::{
+    self, ApproachOptions, Body, Controller, LoopOptions, Run, SinusoidOptions, SlidingOptions, summarize, write_csv,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+
+/// Which experiment.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExperimentName {
+    /// §4.3.1: reach 2 N with the approach algorithm, hold, then 1.5 N and 1 N.
+    Approach,
+    /// Test 1: joint-space hybrid control, constant 2 N along the five waypoints.
+    Joint,
+    /// Test 2.1: Cartesian hybrid control along the same path, with the joint-space runs as
+    /// the paired baseline (same seeds and paths) for the Wilcoxon test.
+    Cartesian,
+    /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz.
+    Sinusoid,
+}
+
+impl ExperimentName {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Approach => "approach",
+            Self::Joint => "joint",
+            Self::Cartesian => "cartesian",
+            Self::Sinusoid => "sinusoid",
+        }
+    }
+}
+
+/// A body on the command line.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BodyArg {
+    /// Rigid cylinder with a tilted top.
+    Cylinder,
+    /// 9x9x5 sponge lattice on a table.
+    Sponge,
+    /// Cloth pinned at its four corners.
+    Cloth,
+}
+
+/// A controller family on the command line.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerArg {
+    /// The thesis's PI laws with Table G.1 gains.
+    Thesis,
+    /// The stiffness-adaptive law (Cartesian structure), compared with the thesis Cartesian law.
+    Adaptive,
+}
+
+/// Arguments of `probesim experiment`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  \
+probesim experiment approach --body cylinder\n  \
+probesim experiment cartesian --runs 10 --out results   # Cartesian and joint, all bodies, Wilcoxon\n  \
+probesim experiment joint --body sponge --runs 3 --segment-s 2\n  \
+probesim experiment sinusoid --body cloth --controller adaptive\n\n\
+Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
+cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
+and prints the summary's path. Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
+of up to 1 cm in x and y. Use a release build for the full 10-run experiments.")]
+pub struct ExperimentArgs {
+    /// The experiment.
+    #[arg(value_enum)]
+    name: ExperimentName,
+    /// Only this body (default: all three).
+    #[arg(long, value_enum)]
+    body: Option<BodyArg>,
+    /// Controller family.
+    #[arg(long, value_enum, default_value = "thesis")]
+    controller: ControllerArg,
+    /// Base seed of the path offsets and sensor noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Runs per condition (default: 10 for joint and cartesian, 1 otherwise).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "experiments")]
+    out: PathBuf,
+    /// Seconds per path segment (thesis: 6).
+    #[arg(long, default_value_t = 6.0)]
+    segment_s: f64,
+    /// Control rate (Hz); must divide 1000 Hz into whole physics steps.
+    #[arg(long, default_value_t = 100.0)]
+    rate_hz: f64,
+    /// Force sensor noise standard deviation per axis (N).
+    #[arg(long, default_value_t = 0.0)]
+    noise_std: f64,
+    /// Force sensor latency (physics steps of 1 ms).
+    #[arg(long, default_value_t = 0)]
+    latency_steps: usize,
+}
+
+fn bodies(arg: Option<BodyArg>) -> Vec<Body> {
+    match arg {
+        None => Body::ALL.to_vec(),
+        Some(BodyArg::Cylinder) => vec![Body::Cylinder],
+        Some(BodyArg::Sponge) => vec![Body::Sponge],
+        Some(BodyArg::Cloth) => vec![Body::Cloth],
+    }
+}
+
+fn controllers(name: ExperimentName, arg: ControllerArg) -> Vec<Controller> {
+    match (name, arg) {
+        (ExperimentName::Joint, _) => vec![Controller::ThesisJoint],
+        (ExperimentName::Cartesian, ControllerArg::Thesis) => {
+            vec![Controller::ThesisCartesian, Controller::ThesisJoint]
+        }
+        (ExperimentName::Cartesian, ControllerArg::Adaptive) => vec![Controller::Adaptive, Controller::ThesisCartesian],
+        (_, ControllerArg::Thesis) => vec![Controller::ThesisCartesian],
+        (_, ControllerArg::Adaptive) => vec![Controller::Adaptive],
+    }
+}
+
+/// Runs `probesim experiment`, printing the summary's path.
+pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), CliError> {
+    let usage = |e: experiment::ExperimentError| match e {
+        experiment::ExperimentError::InvalidOption { .. } => CliError::Usage(e.to_string()),
+        other => CliError::Runtime(other.to_string()),
+    };
+    if !(args.segment_s.is_finite() && args.segment_s > 0.0 && args.segment_s <= 3600.0) {
+        return Err(CliError::Usage(format!("--segment-s must be in (0, 3600] s, got {}", args.segment_s)));
+    }
+    if !(args.noise_std.is_finite() && args.noise_std >= 0.0) {
+        return Err(CliError::Usage(format!("--noise-std must be finite and >= 0, got {}", args.noise_std)));
+    }
+    let default_runs = if matches!(args.name, ExperimentName::Joint | ExperimentName::Cartesian) { 10 } else { 1 };
+    let runs = args.runs.unwrap_or(default_runs);
+    if runs == 0 || runs > 10_000 {
+        return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
+    }
+    let mut control = LoopOptions { rate_hz: args.rate_hz, ..LoopOptions::default() };
+    control.sensor.noise_std = args.noise_std;
+    control.sensor.latency_steps = args.latency_steps;
+    control.sensor.seed = args.seed;
+    let bodies = bodies(args.body);
+    let controllers = controllers(args.name, args.controller);
+    let sinusoid_options = SinusoidOptions { control: control.clone(), runs, seed: args.seed, ..Default::default() };
+    let total = match args.name {
+        ExperimentName::Approach => bodies.len() * runs,
+        ExperimentName::Sinusoid => bodies.len() * controllers.len() * runs * sinusoid_options.frequencies_hz.len(),
+        _ => bodies.len() * controllers.len() * runs,
+    };
+    let bar = ProgressBar::new(total as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(args.name.name());
+    let tick = || bar.inc(1);
+    let results: Vec<Run> = match args.name {
+        ExperimentName::Approach => {
+            let options = ApproachOptions { control, runs, seed: args.seed, ..Default::default() };
+            experiment::approach(&bodies, &options, &tick)
+        }
+        ExperimentName::Joint | ExperimentName::Cartesian => {
+            let options =
+                SlidingOptions { control, runs, seed: args.seed, segment_s: args.segment_s, ..Default::default() };
+            experiment::sliding(&bodies, &controllers, &options, &tick)
+        }
+        ExperimentName::Sinusoid => experiment::sinusoid(&bodies, &controllers, &sinusoid_options, &tick),
+    }
+    .map_err(usage)?;
+    bar.finish_and_clear();
+    let dir = args.out.join(args.name.name());
+    for r in &results {
+        // The primary controller's runs go to DIR/<experiment>/<body>/; a paired baseline
+        // (the joint runs of `cartesian`) to DIR/<experiment>/<body>/<controller>/.
+        let mut run_dir = dir.join(r.body.name());
+        if r.controller != controllers[0] {
+            run_dir = run_dir.join(r.controller.name());
+        }
+        create_dir(&run_dir)?;
+        let file = match r.frequency_hz {
+            Some(f) => format!("run-{}-{f}Hz.csv", r.index),
+            None => format!("run-{}.csv", r.index),
+        };
+        write_csv(&run_dir.join(file), &r.rows).map_err(usage)?;
+    }
+    let summary = summarize(args.name.name(), &results);
+    let json = serde_json::json!({ "summary": summary, "runs": results });
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
+    std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
+    writeln!(out, "{}", path.display())?;
+    Ok(())
+}
+
+fn create_dir(path: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(path).map_err(|e| CliError::Runtime(format!("creating '{}': {e}", path.display())))
+}
