@@ -302,12 +302,15 @@ fn approach_phase(
     target: f64,
     hold_outer: [f64; 2],
 ) -> Result<Result<f64, String>, ExperimentError> {
-    let q3 = lp.read_joints()[2];
+    // Continue from the commanded insertion: on the compliant insertion the read one lags it
+    // by F/K under load, and starting there would drop the force to zero.
+    let q3 = lp.commanded()[2];
     let limits = psm::kinematics::ProbeLimits::probe_psm();
     let params = ApproachParams {
         step: control.approach_step,
         initial_length: q3,
-        max_length: limits.max[2].min(q3 + 0.08),
+        // The last command may pass max_length by up to one step: keep that inside the limit.
+        max_length: (limits.max[2] - control.approach_step).min(q3 + 0.08),
         min_length: Some(limits.min[2]),
         target_force: target,
         tolerance: control.approach_tolerance,
@@ -351,7 +354,7 @@ fn run_approach(job: &Job, options: &ApproachOptions) -> Result<Run, ExperimentE
                 if i == 0 {
                     run.approach_reached_s = Some(t);
                 }
-                let q = lp.commanded_or_read();
+                let q = lp.commanded();
                 hold_phase(&mut lp, target, q, options.hold_s)?;
             }
             Err(why) => {
@@ -448,7 +451,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         None => None,
     };
     let mut law = force_law(job.body, job.controller, control, lp.dt())?;
-    let commanded = lp.commanded_or_read();
+    let commanded = lp.commanded();
     let start_tip = lp.fk(&commanded);
     let mut z_command = start_tip[2];
     let ticks = (duration / lp.dt()).round() as usize;
@@ -480,7 +483,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
         {
             Ok(()) => {}
-            Err(e @ (ExperimentError::Kinematics(_) | ExperimentError::Arm(_))) => {
+            Err(e @ (ExperimentError::Kinematics(_) | ExperimentError::Arm(_) | ExperimentError::Sim(_))) => {
                 run.aborted = Some(format!("at t = {:.2} s: {e}", reading.t));
                 break;
             }
@@ -571,7 +574,7 @@ impl ControlLoop {
     }
 
     /// The joint targets now set (the last command).
-    pub(crate) fn commanded_or_read(&self) -> [f64; 3] {
+    pub(crate) fn commanded(&self) -> [f64; 3] {
         self.scene.arm.joints.map(|j| self.state.joint_target(j))
     }
 }
