@@ -389,8 +389,11 @@ fn force_law(
         Controller::Adaptive => {
             let config = AdaptiveConfig {
                 dt,
-                // 1 Hz keeps the loop well inside the N = 10 moving average's ~45 ms lag.
-                bandwidth_hz: 1.0,
+                // The loop sees ~0.11 s of lag (N = 10 moving average ~45 ms, the compliant
+                // insertion's ~2/ω ≈ 67 ms). Measured on the thesis path (run 0): at 1 Hz the
+                // force cycled ±0.4 N while sliding (mean |e| 0.23 N cylinder, 0.40 N sponge), at
+                // 0.4 Hz 0.026 / 0.31 N, at 0.2 Hz 0.015 / 0.086 N.
+                bandwidth_hz: 0.2,
                 press_direction: -1.0,
                 feed_forward: true,
                 // 1 mm per tick (10 cm/s at 100 Hz) bounds the reaction to a force spike.

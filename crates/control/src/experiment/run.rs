@@ -11,7 +11,7 @@ use sim_core::prelude::*;
 
 /// Which force law drives the press coordinate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Controller {
     /// Thesis Fig. 4.19: q3 = q3_read + PI(F* − F); q1, q2 from the IK of the path.
     ThesisJoint,
