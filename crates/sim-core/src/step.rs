@@ -180,47 +180,37 @@ fn stage_sensors(model: &Model, state: &mut State) {
     }
 }
 
+/// What is wrong with a position/velocity pair, if anything: non-finite, or faster than the
+/// divergence limit.
+fn motion_problem(finite_position: bool, v: Vector, limit: f64) -> Option<String> {
+    if !finite_position {
+        Some("a non-finite position".to_string())
+    } else if !v.is_finite() {
+        Some("a non-finite velocity".to_string())
+    } else if v.length_squared() > limit * limit {
+        Some(format!("speed {:.3e} m/s above the {limit} m/s limit", v.length()))
+    } else {
+        None
+    }
+}
+
 /// Non-finite or exploding values end the step with an error naming the body and node.
 fn stage_guard(model: &Model, state: &State) -> Result<(), SimError> {
-    let max_speed2 = model.solver.max_speed * model.solver.max_speed;
+    let limit = model.solver.max_speed;
     for (sm, ss) in model.soft_bodies.iter().zip(&state.soft) {
         for (i, (x, v)) in ss.positions.iter().zip(&ss.velocities).enumerate() {
-            let bad = if !x.is_finite() {
-                Some("a non-finite position".to_string())
-            } else if !v.is_finite() {
-                Some("a non-finite velocity".to_string())
-            } else if v.length_squared() > max_speed2 {
-                Some(format!("speed {:.3e} m/s above the {} m/s limit", v.length(), model.solver.max_speed))
-            } else {
-                None
-            };
-            if let Some(quantity) = bad {
-                return Err(SimError::Diverged {
-                    time: state.time,
-                    body: format!("soft body \"{}\"", sm.desc.name),
-                    node: Some(i),
-                    quantity,
-                });
+            if let Some(quantity) = motion_problem(x.is_finite(), *v, limit) {
+                let body = format!("soft body \"{}\"", sm.desc.name);
+                return Err(SimError::Diverged { time: state.time, body, node: Some(i), quantity });
             }
         }
     }
     for (i, desc) in model.bodies.iter().enumerate() {
         let rb = &state.rigid.world.bodies[state.rigid.bodies[i]];
-        let v = rb.linvel();
-        let bad = if !rb.position().is_finite() || !v.is_finite() || !rb.angvel().is_finite() {
-            Some("a non-finite pose or velocity".to_string())
-        } else if v.length_squared() > max_speed2 {
-            Some(format!("speed {:.3e} m/s above the {} m/s limit", v.length(), model.solver.max_speed))
-        } else {
-            None
-        };
-        if let Some(quantity) = bad {
-            return Err(SimError::Diverged {
-                time: state.time,
-                body: format!("body \"{}\"", desc.name),
-                node: None,
-                quantity,
-            });
+        let finite = rb.position().is_finite() && rb.angvel().is_finite();
+        if let Some(quantity) = motion_problem(finite, rb.linvel(), limit) {
+            let body = format!("body \"{}\"", desc.name);
+            return Err(SimError::Diverged { time: state.time, body, node: None, quantity });
         }
     }
     Ok(())

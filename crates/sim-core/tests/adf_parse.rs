@@ -134,13 +134,13 @@ fn soft_body_files_carry_their_config() {
     let cloth = parse_adf_file(&object("cloth_default.yaml")).unwrap();
     let body = &cloth.soft_bodies[0];
     assert_eq!(body.name, "aim-cloth");
-    assert_eq!(body.config.k_lst, 0.1);
-    assert_eq!(body.config.k_dp, 0.8);
-    assert_eq!(body.config.k_mt, 0.0008);
-    assert_eq!(body.config.piterations, 2);
+    assert_eq!(body.config.material.k_lst, 0.1);
+    assert_eq!(body.config.material.k_dp, 0.8);
+    assert_eq!(body.config.material.k_mt, 0.0008);
+    assert_eq!(body.config.material.piterations, 2);
     assert_eq!(body.config.flags, Some(18));
     // kAST is commented out in the file, so Bullet's default applies.
-    assert_eq!(body.config.k_ast, 1.0);
+    assert_eq!(body.config.material.k_ast, 1.0);
     let indices: Vec<usize> = body.config.fixed_nodes.iter().map(|n| n.index).collect();
     assert_eq!(indices, [0, 31, 40, 50]);
     assert!(body.mesh.as_ref().unwrap().path.ends_with("low_res/aim-cloth2.OBJ"));
@@ -156,7 +156,7 @@ fn soft_body_files_carry_their_config() {
 
     let sponge = parse_adf_file(&object("sponge_default.yaml")).unwrap();
     let cheese = &sponge.soft_bodies[0];
-    assert_eq!((cheese.config.k_lst, cheese.config.k_df), (0.7, 10.0));
+    assert_eq!((cheese.config.material.k_lst, cheese.config.material.k_df), (0.7, 10.0));
     assert_eq!(cheese.mass, 10.0);
     assert_eq!(cheese.pose.position.to_array(), [0.5, 0.0, -1.03]);
 }

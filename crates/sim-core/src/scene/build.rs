@@ -698,23 +698,5 @@ fn bullet_damping(d: f64) -> f64 {
 }
 
 fn material(c: &SoftBodyConfig) -> SoftMaterial {
-    SoftMaterial {
-        k_lst: c.k_lst,
-        k_ast: c.k_ast,
-        k_vst: c.k_vst,
-        k_dp: c.k_dp,
-        k_df: c.k_df,
-        k_mt: c.k_mt,
-        k_chr: c.k_chr,
-        k_khr: c.k_khr,
-        k_shr: c.k_shr,
-        k_ahr: c.k_ahr,
-        k_vcf: c.k_vcf,
-        k_pr: c.k_pr,
-        k_vc: c.k_vc,
-        piterations: c.piterations,
-        viterations: c.viterations,
-        diterations: c.diterations,
-        citerations: c.citerations,
-    }
+    c.material.clone()
 }

@@ -148,7 +148,7 @@ pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) 
 /// and the thesis' own files set to 10.
 fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneError> {
     r.scan_keys(cm, CONFIG_KNOWN, CONFIG_IGNORED);
-    let d = SoftBodyConfig::default();
+    let d = crate::model::SoftMaterial::default();
     let fixed_nodes = match cm.get("fixed nodes") {
         None => Vec::new(),
         Some(e) => {
@@ -163,7 +163,7 @@ fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneE
             nodes
         }
     };
-    Ok(SoftBodyConfig {
+    let material = crate::model::SoftMaterial {
         k_lst: r.opt(cm, "kLST", unit)?.unwrap_or(d.k_lst),
         k_ast: r.opt(cm, "kAST", unit)?.unwrap_or(d.k_ast),
         k_vst: r.opt(cm, "kVST", unit)?.unwrap_or(d.k_vst),
@@ -181,7 +181,10 @@ fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneE
         viterations: r.opt(cm, "viterations", count)?.unwrap_or(d.viterations),
         diterations: r.opt(cm, "diterations", count)?.unwrap_or(d.diterations),
         citerations: r.opt(cm, "citerations", count)?.unwrap_or(d.citerations),
-        clusters: r.opt(cm, "clusters", count)?.unwrap_or(d.clusters),
+    };
+    Ok(SoftBodyConfig {
+        material,
+        clusters: r.opt(cm, "clusters", count)?.unwrap_or(0),
         flags: r.opt(cm, "flags", count)?,
         bending_constraint: r.opt(cm, "bending constraint", count)?,
         fixed_nodes,

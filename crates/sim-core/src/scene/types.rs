@@ -1,5 +1,6 @@
 //! The typed, located description produced by the parser. Nothing here simulates.
 
+use crate::model::SoftMaterial;
 use std::path::PathBuf;
 
 use super::error::{AdfWarning, SceneError, SceneErrorKind, SourceLocation};
@@ -233,44 +234,13 @@ impl BodyDesc {
     }
 }
 
-/// Soft-body solver parameters (`config`), with Bullet's meanings and defaults (thesis
-/// Appendix C, Table C.2).
-#[derive(Debug, Clone, PartialEq)]
+/// Soft-body `config`: Bullet's solver parameters (as the simulator's [`SoftMaterial`], with its
+/// defaults from thesis Table C.2) plus what AMBF's loader reads besides.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SoftBodyConfig {
-    /// `kLST` linear stiffness, [0, 1], default 1.
-    pub k_lst: f64,
-    /// `kAST` angular stiffness, [0, 1], default 1.
-    pub k_ast: f64,
-    /// `kVST` volume stiffness, [0, 1], default 1.
-    pub k_vst: f64,
-    /// `kDP` damping, [0, 1], default 0.
-    pub k_dp: f64,
-    /// `kDF` dynamic friction, ≥ 0, default 0.2 (the thesis files use 10).
-    pub k_df: f64,
-    /// `kMT` pose matching, [0, 1], default 0.
-    pub k_mt: f64,
-    /// `kCHR` rigid contact hardness, [0, 1], default 1.
-    pub k_chr: f64,
-    /// `kKHR` kinetic contact hardness, [0, 1], default 0.1.
-    pub k_khr: f64,
-    /// `kSHR` soft contact hardness, [0, 1], default 1.
-    pub k_shr: f64,
-    /// `kAHR` anchor hardness, [0, 1], default 0.7.
-    pub k_ahr: f64,
-    /// `kVCF` velocity correction factor, ≥ 0, default 1.
-    pub k_vcf: f64,
-    /// `kPR` pressure, any finite value, default 0.
-    pub k_pr: f64,
-    /// `kVC` volume conservation, ≥ 0, default 0.
-    pub k_vc: f64,
-    /// `piterations`, default 1.
-    pub piterations: u32,
-    /// `viterations`, default 0.
-    pub viterations: u32,
-    /// `diterations`, default 0.
-    pub diterations: u32,
-    /// `citerations`, default 4.
-    pub citerations: u32,
+    /// kLST, kAST, kVST, kDP, kDF, kMT, kCHR, kKHR, kSHR, kAHR, kVCF, kPR, kVC and the iteration
+    /// counts.
+    pub material: SoftMaterial,
     /// `clusters`, default 0 (no cluster collision).
     pub clusters: u32,
     /// `flags` (Bullet collision flags bit set), if given.
@@ -281,35 +251,6 @@ pub struct SoftBodyConfig {
     pub fixed_nodes: Vec<FixedNode>,
     /// `randomize constraints` (in `config` or in the block).
     pub randomize_constraints: bool,
-}
-
-impl Default for SoftBodyConfig {
-    fn default() -> Self {
-        SoftBodyConfig {
-            k_lst: 1.0,
-            k_ast: 1.0,
-            k_vst: 1.0,
-            k_dp: 0.0,
-            k_df: 0.2,
-            k_mt: 0.0,
-            k_chr: 1.0,
-            k_khr: 0.1,
-            k_shr: 1.0,
-            k_ahr: 0.7,
-            k_vcf: 1.0,
-            k_pr: 0.0,
-            k_vc: 0.0,
-            piterations: 1,
-            viterations: 0,
-            diterations: 0,
-            citerations: 4,
-            clusters: 0,
-            flags: None,
-            bending_constraint: None,
-            fixed_nodes: Vec::new(),
-            randomize_constraints: false,
-        }
-    }
 }
 
 /// One `fixed nodes` entry.
