@@ -22,6 +22,8 @@ pub struct RunArgs {
     /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse (5x5x3), sponge-fine (13x13x7), cloth, rigid.
     #[arg(long, default_value = "sponge")]
     scene: String,
+    #[command(flatten)]
+    recording: RecordArgs,
 }
 
 /// Runs `probesim run`, printing one JSON summary on stdout.
@@ -30,7 +32,7 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
         return Err(CliError::Usage(format!("--duration must be in (0, 1e5] s, got {}", args.duration)));
     }
     if !args.files.is_empty() {
-        return super::scene::run_files(&args.files, args.duration, out);
+        return super::scene::run_files(&args.files, args.duration, &args.recording, out);
     }
     let scene = match args.scene.as_str() {
         "sponge" => scenes::default_sponge(),
@@ -52,10 +54,23 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
         ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} steps ({eta})").expect("valid template"),
     );
     bar.set_message(scene.name.clone());
+    let meta = record::RunMetadata {
+        scene: scene.name.clone(),
+        files: Vec::new(),
+        seed: None,
+        dt: model.dt(),
+        version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let mut recording = Recording::start(&args.recording, &meta, scene.probe.into_iter().collect())?;
     let start = Instant::now();
     let (mut force_sum, mut force_n, mut force_max) = (0.0, 0usize, 0.0f64);
+    recording.sample(model, &state)?;
     for k in 0..steps {
+        if recording.stop_requested() {
+            break;
+        }
         sim_core::step(model, &mut state).map_err(|e| CliError::Runtime(e.to_string()))?;
+        recording.sample(model, &state)?;
         if let Some(p) = scene.probe {
             let f = state.contact_force(p).z;
             force_max = force_max.max(f);
@@ -70,6 +85,7 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
         }
     }
     bar.finish_and_clear();
+    recording.finish(&state)?;
     let wall = start.elapsed().as_secs_f64();
     let soft = scene.soft.map(|id| {
         let s = state.soft_body(id);
@@ -95,4 +111,66 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
     });
     writeln!(out, "{}", serde_json::to_string_pretty(&summary).map_err(|e| CliError::Runtime(e.to_string()))?)?;
     Ok(())
+}
+
+// ---- `--record FILE`: an MCAP recording of the run (shared with `run FILE...`) ----
+
+/// Recording options of `probesim run`.
+#[derive(clap::Args)]
+pub struct RecordArgs {
+    /// Write an MCAP recording of the run to FILE (replaced if it exists); open it in Foxglove.
+    /// Ctrl-C or SIGTERM then stops the run early with the file finished (exit 130 / 143).
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    /// Rate of the recording's /scene channel (Hz of simulated time); poses, joints and wrenches
+    /// are written every step.
+    #[arg(long, default_value_t = 30.0, value_name = "HZ")]
+    record_hz: f64,
+}
+
+/// The recorder of a run, if `--record` was given, and the signal that stops it early.
+pub(crate) struct Recording(Option<(record::Recorder, record::StopSignal)>);
+
+impl Recording {
+    /// Starts recording if asked to; `tips` are bodies whose joint goes on /psm/tip/wrench.
+    pub(crate) fn start(
+        args: &RecordArgs,
+        meta: &record::RunMetadata,
+        tips: Vec<sim_core::model::BodyId>,
+    ) -> Result<Self, CliError> {
+        let Some(path) = &args.record else { return Ok(Self(None)) };
+        let options = record::RecordOptions { scene_hz: args.record_hz, state_hz: None, tip_bodies: tips };
+        let recorder = record::Recorder::create(path, meta, options).map_err(|e| CliError::Usage(e.to_string()))?;
+        let stop = record::StopSignal::install().map_err(|e| CliError::Runtime(format!("signal handler: {e}")))?;
+        Ok(Self(Some((recorder, stop))))
+    }
+
+    /// Records `state` (the recorder decides by simulated time what is due).
+    pub(crate) fn sample(&mut self, model: &sim_core::Model, state: &sim_core::State) -> Result<(), CliError> {
+        match &mut self.0 {
+            Some((recorder, _)) => recorder.record(model, state).map_err(|e| CliError::Runtime(e.to_string())),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether Ctrl-C or SIGTERM asked the run to stop.
+    pub(crate) fn stop_requested(&self) -> bool {
+        self.0.as_ref().is_some_and(|(_, stop)| stop.received().is_some())
+    }
+
+    /// Finishes the file; after a signal, reports it and exits with 128 + the signal number.
+    pub(crate) fn finish(self, state: &sim_core::State) -> Result<(), CliError> {
+        let Some((recorder, stop)) = self.0 else { return Ok(()) };
+        let path = recorder.path().to_path_buf();
+        recorder.finish().map_err(|e| CliError::Runtime(e.to_string()))?;
+        if let Some(signal) = stop.received() {
+            eprintln!(
+                "probesim: stopped by signal {signal} at t = {:.3} s; recording finished: {}",
+                state.time(),
+                path.display()
+            );
+            std::process::exit(128 + signal);
+        }
+        Ok(())
+    }
 }

@@ -73,21 +73,41 @@ fn run_check(args: &CheckArgs, out: &mut dyn std::io::Write) -> Result<(), CliEr
 
 /// Simulates the world described by `files` for `duration` seconds (already validated) and
 /// prints one JSON summary.
-pub fn run_files(files: &[PathBuf], duration: f64, out: &mut dyn std::io::Write) -> Result<(), CliError> {
+pub fn run_files(
+    files: &[PathBuf],
+    duration: f64,
+    record_args: &super::run::RecordArgs,
+    out: &mut dyn std::io::Write,
+) -> Result<(), CliError> {
     let (model, info) = load(files)?;
     let mut state = State::new(&model);
+    // --record: joints with feedback go on /psm/tip/wrench; no extra tip bodies.
+    let meta = record::RunMetadata {
+        scene: String::new(),
+        files: files.to_vec(),
+        seed: None,
+        dt: model.dt(),
+        version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let mut recording = super::run::Recording::start(record_args, &meta, Vec::new())?;
     let steps = (duration / model.dt()).round() as u64;
     let bar = ProgressBar::new(steps).with_style(
         ProgressStyle::with_template("{spinner} [{bar:30}] {pos}/{len} steps ({eta})").expect("valid template"),
     );
     let start = Instant::now();
+    recording.sample(&model, &state)?;
     for k in 0..steps {
+        if recording.stop_requested() {
+            break;
+        }
         sim_core::step(&model, &mut state).map_err(|e| CliError::Runtime(e.to_string()))?;
+        recording.sample(&model, &state)?;
         if k % 256 == 0 {
             bar.set_position(k);
         }
     }
     bar.finish_and_clear();
+    recording.finish(&state)?;
     let wall = start.elapsed().as_secs_f64();
     let soft: Vec<serde_json::Value> = model
         .soft_bodies

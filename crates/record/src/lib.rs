@@ -1,0 +1,39 @@
+//! MCAP recordings of probesim runs that open directly in Foxglove.
+//!
+//! A [`Recorder`] owns one file: it is created with a path and the run's [`RunMetadata`], is
+//! handed the model and state after every step ([`Recorder::record`]) and decides from the
+//! simulated time what to write, and is closed with [`Recorder::finish`]. Messages are stamped
+//! with simulated time (ns since t = 0, which Foxglove shows as seconds after the Unix epoch).
+//!
+//! Channels:
+//! - `/tf` — `foxglove.FrameTransform` (protobuf), one per rigid body, parent `world`, child =
+//!   body name;
+//! - `/scene` — `foxglove.SceneUpdate` (protobuf): rigid collision shapes in their body frames
+//!   plus every soft body's surface as a triangle list at its current node positions;
+//! - `/psm/joint_states` — JSON, [`JOINT_STATES_SCHEMA`] (as `sensor_msgs/JointState`);
+//! - `/psm/tip/wrench` — JSON, [`TIP_WRENCH_SCHEMA`], one message per sensed joint;
+//! - an MCAP metadata record `probesim` with the scene, seed, dt and probesim version.
+//!
+//! Chunks are zstd-compressed.
+
+mod error;
+mod json;
+mod rate;
+mod recorder;
+mod scene;
+mod stop;
+
+pub use error::RecordError;
+pub use json::{JOINT_STATES_SCHEMA, TIP_WRENCH_SCHEMA};
+pub use rate::RateGate;
+pub use recorder::{
+    JOINT_STATES_TOPIC, METADATA_NAME, RecordOptions, RecordSummary, Recorder, RunMetadata, SCENE_TOPIC, TF_TOPIC,
+    TIP_WRENCH_TOPIC,
+};
+pub use scene::{SOFT_BODY_PREFIX, rigid_entity, soft_entity};
+pub use stop::StopSignal;
+
+/// Simulated time (s) as MCAP nanoseconds; negative or non-finite times clamp to 0.
+pub fn sim_time_ns(t: f64) -> u64 {
+    if t.is_finite() && t > 0.0 { (t * 1e9).round() as u64 } else { 0 }
+}

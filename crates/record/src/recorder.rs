@@ -1,0 +1,252 @@
+//! The recorder: one MCAP file, its channels and the decision of what to write when.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::messages::{FrameTransform, SceneEntity, SceneUpdate, Vector3};
+use foxglove::{
+    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
+};
+use sim_core::model::{BodyId, JointId, SoftBodyId};
+use sim_core::{Model, State};
+
+use crate::error::RecordError;
+use crate::rate::RateGate;
+use crate::scene::{quaternion, rigid_entity, soft_entity, timestamp};
+use crate::{JOINT_STATES_SCHEMA, TIP_WRENCH_SCHEMA, json, sim_time_ns};
+
+/// Topic of the rigid-body frames (`foxglove.FrameTransform`).
+pub const TF_TOPIC: &str = "/tf";
+/// Topic of the 3D scene (`foxglove.SceneUpdate`).
+pub const SCENE_TOPIC: &str = "/scene";
+/// Topic of the joint states (JSON, [`JOINT_STATES_SCHEMA`]).
+pub const JOINT_STATES_TOPIC: &str = "/psm/joint_states";
+/// Topic of the tip wrenches (JSON, [`TIP_WRENCH_SCHEMA`]).
+pub const TIP_WRENCH_TOPIC: &str = "/psm/tip/wrench";
+/// Name of the MCAP metadata record describing the run.
+pub const METADATA_NAME: &str = "probesim";
+
+/// What was run: written once as the MCAP metadata record [`METADATA_NAME`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetadata {
+    /// The built-in scene's name, or empty when description files were loaded.
+    pub scene: String,
+    /// The description (ADF) files loaded together, if any.
+    pub files: Vec<PathBuf>,
+    /// The random seed of the run, if it used one.
+    pub seed: Option<u64>,
+    /// Timestep (s).
+    pub dt: f64,
+    /// probesim version that wrote the file.
+    pub version: String,
+}
+
+/// How often each channel is written, in simulated time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordOptions {
+    /// Rate of `/scene` (Hz of simulated time); the default 30 Hz matches a screen.
+    pub scene_hz: f64,
+    /// Rate of `/tf`, `/psm/joint_states` and `/psm/tip/wrench` (Hz); `None`: every step.
+    pub state_hz: Option<f64>,
+    /// Bodies whose parent joint goes on `/psm/tip/wrench` even without joint feedback (the
+    /// contact force is still known): e.g. the probe of a built-in scene.
+    pub tip_bodies: Vec<BodyId>,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        Self { scene_hz: 30.0, state_hz: None, tip_bodies: Vec::new() }
+    }
+}
+
+/// Messages written per channel, returned by [`Recorder::finish`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RecordSummary {
+    /// `/tf` messages (one per rigid body and sample).
+    pub tf: u64,
+    /// `/scene` messages.
+    pub scene: u64,
+    /// `/psm/joint_states` messages.
+    pub joint_states: u64,
+    /// `/psm/tip/wrench` messages (one per tip joint and sample).
+    pub tip_wrench: u64,
+}
+
+/// Channels and the per-model data that is worked out on the first sample.
+struct Layout {
+    rigid_entities: Vec<SceneEntity>,
+    scalar_joints: Vec<JointId>,
+    tip_joints: Vec<JointId>,
+}
+
+/// Writes one MCAP recording of a run. Dropping it without [`Recorder::finish`] still finishes
+/// the file (summary and footer), but loses the error, if any.
+pub struct Recorder {
+    path: PathBuf,
+    // Own context: channels of two recorders (parallel tests, several jobs) never mix.
+    _context: Arc<Context>,
+    writer: McapWriterHandle<BufWriter<File>>,
+    tf: Channel<FrameTransform>,
+    scene: Channel<SceneUpdate>,
+    joint_states: Arc<RawChannel>,
+    tip_wrench: Arc<RawChannel>,
+    options: RecordOptions,
+    scene_gate: RateGate,
+    state_gate: RateGate,
+    layout: Option<Layout>,
+    summary: RecordSummary,
+}
+
+fn valid_hz(path: &Path, field: &'static str, hz: f64) -> Result<(), RecordError> {
+    if hz.is_finite() && hz > 0.0 {
+        Ok(())
+    } else {
+        Err(RecordError::Option {
+            path: path.into(),
+            field,
+            message: format!("must be a positive rate (Hz), got {hz}"),
+        })
+    }
+}
+
+fn json_channel(
+    ctx: &Arc<Context>,
+    path: &Path,
+    topic: &str,
+    name: &str,
+    schema: &'static str,
+) -> Result<Arc<RawChannel>, RecordError> {
+    ctx.channel_builder(topic)
+        .message_encoding("json")
+        .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+        .build_raw()
+        .map_err(|source| RecordError::Write { path: path.into(), what: "channel", source })
+}
+
+impl Recorder {
+    /// Creates (or replaces) the recording at `path` and writes the run's metadata.
+    pub fn create(path: impl AsRef<Path>, metadata: &RunMetadata, options: RecordOptions) -> Result<Self, RecordError> {
+        let path = path.as_ref().to_path_buf();
+        valid_hz(&path, "--record-hz", options.scene_hz)?;
+        if let Some(hz) = options.state_hz {
+            valid_hz(&path, "state rate", hz)?;
+        }
+        let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
+        let context = Context::new();
+        let writer = context
+            .mcap_writer_with_options(McapWriteOptions::new().compression(Some(McapCompression::Zstd)))
+            .create(BufWriter::new(file))
+            .map_err(|source| RecordError::Create { path: path.clone(), source })?;
+        let mut record = BTreeMap::new();
+        record.insert("scene".to_string(), metadata.scene.clone());
+        let files: Vec<String> = metadata.files.iter().map(|f| f.display().to_string()).collect();
+        record.insert("files".to_string(), serde_json::to_string(&files).unwrap_or_default());
+        record.insert("seed".to_string(), metadata.seed.map_or_else(|| "none".to_string(), |s| s.to_string()));
+        record.insert("dt".to_string(), metadata.dt.to_string());
+        record.insert("probesim_version".to_string(), metadata.version.clone());
+        writer.write_metadata(METADATA_NAME, record).map_err(|source| RecordError::Write {
+            path: path.clone(),
+            what: "metadata",
+            source,
+        })?;
+        let tf = context.channel_builder(TF_TOPIC).build::<FrameTransform>();
+        let scene = context.channel_builder(SCENE_TOPIC).build::<SceneUpdate>();
+        let joint_states =
+            json_channel(&context, &path, JOINT_STATES_TOPIC, "probesim.JointState", JOINT_STATES_SCHEMA)?;
+        let tip_wrench = json_channel(&context, &path, TIP_WRENCH_TOPIC, "probesim.TipWrench", TIP_WRENCH_SCHEMA)?;
+        Ok(Self {
+            path,
+            _context: context,
+            writer,
+            tf,
+            scene,
+            joint_states,
+            tip_wrench,
+            scene_gate: RateGate::new(Some(options.scene_hz)),
+            state_gate: RateGate::new(options.state_hz),
+            options,
+            layout: None,
+            summary: RecordSummary::default(),
+        })
+    }
+
+    /// The recording's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn layout(&mut self, model: &Model) -> &Layout {
+        let tips = &self.options.tip_bodies;
+        self.layout.get_or_insert_with(|| Layout {
+            rigid_entities: model.bodies.iter().filter_map(|b| rigid_entity(b, 0)).collect(),
+            scalar_joints: json::scalar_joints(model),
+            tip_joints: (0..model.joints.len())
+                .filter(|&i| model.joints[i].feedback || tips.contains(&model.joints[i].child))
+                .map(JointId)
+                .collect(),
+        })
+    }
+
+    /// Writes what is due at `state.time()`: call it with the initial state and after every step.
+    pub fn record(&mut self, model: &Model, state: &State) -> Result<(), RecordError> {
+        let (t, dt) = (state.time(), model.dt());
+        let t_ns = sim_time_ns(t);
+        let write_state = self.state_gate.due(t, dt);
+        let write_scene = self.scene_gate.due(t, dt);
+        if !(write_state || write_scene) {
+            return Ok(());
+        }
+        self.layout(model);
+        let layout = self.layout.as_ref().expect("layout was just built");
+        if write_state {
+            for (i, body) in model.bodies.iter().enumerate() {
+                let p = state.body_pose(BodyId(i));
+                let msg = FrameTransform {
+                    timestamp: Some(timestamp(t_ns)),
+                    parent_frame_id: "world".into(),
+                    child_frame_id: body.name.clone(),
+                    translation: Some(Vector3 { x: p.translation.x, y: p.translation.y, z: p.translation.z }),
+                    rotation: Some(quaternion(p.rotation)),
+                };
+                self.tf.log_with_time(&msg, t_ns);
+            }
+            self.summary.tf += model.bodies.len() as u64;
+            if !layout.scalar_joints.is_empty() {
+                let msg = json::joint_states(model, state, &layout.scalar_joints, t_ns);
+                self.joint_states.log_with_meta(msg.to_string().as_bytes(), PartialMetadata::with_log_time(t_ns));
+                self.summary.joint_states += 1;
+            }
+            for &j in &layout.tip_joints {
+                let msg = json::tip_wrench(model, state, j, t_ns);
+                self.tip_wrench.log_with_meta(msg.to_string().as_bytes(), PartialMetadata::with_log_time(t_ns));
+                self.summary.tip_wrench += 1;
+            }
+        }
+        if write_scene {
+            let mut entities = layout.rigid_entities.clone();
+            for e in &mut entities {
+                e.timestamp = Some(timestamp(t_ns));
+            }
+            entities.extend(
+                model
+                    .soft_bodies
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, m)| soft_entity(m, state.soft_body(SoftBodyId(i)), t_ns)),
+            );
+            self.scene.log_with_time(&SceneUpdate { deletions: Vec::new(), entities }, t_ns);
+            self.summary.scene += 1;
+        }
+        Ok(())
+    }
+
+    /// Writes the summary section and footer and closes the file.
+    pub fn finish(self) -> Result<RecordSummary, RecordError> {
+        let Self { path, writer, summary, .. } = self;
+        writer.close().map_err(|source| RecordError::Write { path, what: "summary and footer", source })?;
+        Ok(summary)
+    }
+}
