@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 fn sigterm_stops_a_recorded_run_and_the_file_is_finished() {
     let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("record-cli-sigterm.mcap");
     let _ = std::fs::remove_file(&path);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_probesim"))
+    let child = Command::new(env!("CARGO_BIN_EXE_probesim"))
         .args(["run", "--duration", "30", "--record"])
         .arg(&path)
         .stdout(Stdio::piped())
@@ -43,6 +43,10 @@ fn sigterm_stops_a_recorded_run_and_the_file_is_finished() {
     for topic in ["/tf", "/scene", "/psm/joint_states", "/psm/tip/wrench"] {
         assert!(topics.contains(&topic), "{topic} missing from {topics:?}");
     }
-    let messages = mcap::MessageStream::new(&bytes).expect("valid MCAP").map(|m| m.expect("valid message")).count();
-    assert_eq!(messages as u64, stats.message_count);
+    let mut messages = 0u64;
+    for m in mcap::MessageStream::new(&bytes).expect("valid MCAP") {
+        m.expect("valid message");
+        messages += 1;
+    }
+    assert_eq!(messages, stats.message_count);
 }
