@@ -1,6 +1,6 @@
 //! The JSON channels: joint states and tip wrenches, with their JSON schemas.
 
-use serde_json::{Value, json};
+use serde::Serialize;
 use sim_core::math::Vector;
 use sim_core::model::{JointId, JointKind};
 use sim_core::{Model, State};
@@ -39,12 +39,49 @@ pub const TIP_WRENCH_SCHEMA: &str = r##"{
   }
 }"##;
 
-fn stamp(t_ns: u64) -> Value {
-    json!({"sec": t_ns / 1_000_000_000, "nsec": t_ns % 1_000_000_000})
+#[derive(Serialize)]
+struct Stamp {
+    sec: u64,
+    nsec: u64,
 }
 
-fn vector(v: Vector) -> Value {
-    json!({"x": v.x, "y": v.y, "z": v.z})
+impl Stamp {
+    fn of(t_ns: u64) -> Self {
+        Self { sec: t_ns / 1_000_000_000, nsec: t_ns % 1_000_000_000 }
+    }
+}
+
+#[derive(Serialize)]
+struct Xyz {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+impl From<Vector> for Xyz {
+    fn from(v: Vector) -> Self {
+        Self { x: v.x, y: v.y, z: v.z }
+    }
+}
+
+#[derive(Serialize)]
+struct JointStates<'a> {
+    timestamp: Stamp,
+    name: &'a [String],
+    position: &'a [f64],
+    velocity: &'a [f64],
+    effort: &'a [Option<f64>],
+}
+
+#[derive(Serialize)]
+struct TipWrench<'a> {
+    timestamp: Stamp,
+    frame_id: &'static str,
+    joint: &'a str,
+    body: &'a str,
+    force: Option<Xyz>,
+    torque: Option<Xyz>,
+    contact: Xyz,
 }
 
 /// Joints that have one scalar coordinate (revolute, prismatic), in model order.
@@ -55,43 +92,64 @@ pub(crate) fn scalar_joints(model: &Model) -> Vec<JointId> {
         .collect()
 }
 
-/// The `/psm/joint_states` message for `joints` at `t_ns`.
-pub(crate) fn joint_states(model: &Model, state: &State, joints: &[JointId], t_ns: u64) -> Value {
-    // The motor's PD law, not the joint wrench: sim-core's joint wrench covers the locked axes
-    // only, so it carries nothing along the free axis that the motor drives.
-    let effort = |id: JointId| match model.joints[id.0].motor {
-        Some(m) => {
-            let f = m.stiffness * (state.joint_target(id) - state.joint_position(model, id))
-                - m.damping * state.joint_velocity(model, id);
-            json!(f.clamp(-m.max_force, m.max_force))
-        }
-        None => Value::Null,
-    };
-    json!({
-        "timestamp": stamp(t_ns),
-        "name": joints.iter().map(|j| model.joints[j.0].name.as_str()).collect::<Vec<_>>(),
-        "position": joints.iter().map(|&j| state.joint_position(model, j)).collect::<Vec<_>>(),
-        "velocity": joints.iter().map(|&j| state.joint_velocity(model, j)).collect::<Vec<_>>(),
-        "effort": joints.iter().map(|&j| effort(j)).collect::<Vec<_>>(),
-    })
+/// Buffers reused from sample to sample: the recorder runs every step.
+#[derive(Default)]
+pub(crate) struct JsonWriter {
+    names: Vec<String>,
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+    effort: Vec<Option<f64>>,
+    /// The last encoded message.
+    pub(crate) bytes: Vec<u8>,
 }
 
-/// The `/psm/tip/wrench` message of one joint at `t_ns`.
-pub(crate) fn tip_wrench(model: &Model, state: &State, joint: JointId, t_ns: u64) -> Value {
-    let j = &model.joints[joint.0];
-    let (force, torque) = if j.feedback {
-        let w = state.joint_wrench(joint);
-        (vector(-w.force), vector(-w.torque))
-    } else {
-        (Value::Null, Value::Null)
-    };
-    json!({
-        "timestamp": stamp(t_ns),
-        "frame_id": "world",
-        "joint": j.name,
-        "body": model.bodies[j.child.0].name,
-        "force": force,
-        "torque": torque,
-        "contact": vector(state.contact_force(j.child)),
-    })
+impl JsonWriter {
+    /// Encodes the `/psm/joint_states` message for `joints` at `t_ns` into `self.bytes`.
+    pub(crate) fn joint_states(&mut self, model: &Model, state: &State, joints: &[JointId], t_ns: u64) {
+        if self.names.len() != joints.len() {
+            self.names = joints.iter().map(|j| model.joints[j.0].name.clone()).collect();
+        }
+        self.position.clear();
+        self.position.extend(joints.iter().map(|&j| state.joint_position(model, j)));
+        self.velocity.clear();
+        self.velocity.extend(joints.iter().map(|&j| state.joint_velocity(model, j)));
+        // The motor's PD law, not the joint wrench: sim-core's joint wrench covers the locked
+        // axes only, so it carries nothing along the free axis that the motor drives.
+        self.effort.clear();
+        self.effort.extend(joints.iter().zip(&self.position).zip(&self.velocity).map(|((&id, &q), &v)| {
+            model.joints[id.0]
+                .motor
+                .map(|m| (m.stiffness * (state.joint_target(id) - q) - m.damping * v).clamp(-m.max_force, m.max_force))
+        }));
+        let msg = JointStates {
+            timestamp: Stamp::of(t_ns),
+            name: &self.names,
+            position: &self.position,
+            velocity: &self.velocity,
+            effort: &self.effort,
+        };
+        encode(&mut self.bytes, &msg);
+    }
+
+    /// Encodes the `/psm/tip/wrench` message of one joint at `t_ns` into `self.bytes`.
+    pub(crate) fn tip_wrench(&mut self, model: &Model, state: &State, joint: JointId, t_ns: u64) {
+        let j = &model.joints[joint.0];
+        let w = j.feedback.then(|| state.joint_wrench(joint));
+        let msg = TipWrench {
+            timestamp: Stamp::of(t_ns),
+            frame_id: "world",
+            joint: &j.name,
+            body: &model.bodies[j.child.0].name,
+            force: w.map(|w| (-w.force).into()),
+            torque: w.map(|w| (-w.torque).into()),
+            contact: state.contact_force(j.child).into(),
+        };
+        encode(&mut self.bytes, &msg);
+    }
+}
+
+fn encode(bytes: &mut Vec<u8>, msg: &impl Serialize) {
+    bytes.clear();
+    // Writing plain numbers and strings into a Vec cannot fail; non-finite numbers become null.
+    serde_json::to_writer(bytes, msg).expect("JSON into memory");
 }

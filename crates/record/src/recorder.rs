@@ -78,6 +78,7 @@ pub struct RecordSummary {
 /// Channels and the per-model data that is worked out on the first sample.
 struct Layout {
     rigid_entities: Vec<SceneEntity>,
+    transforms: Vec<FrameTransform>,
     scalar_joints: Vec<JointId>,
     tip_joints: Vec<JointId>,
 }
@@ -97,6 +98,7 @@ pub struct Recorder {
     scene_gate: RateGate,
     state_gate: RateGate,
     layout: Option<Layout>,
+    json: json::JsonWriter,
     summary: RecordSummary,
 }
 
@@ -137,7 +139,13 @@ impl Recorder {
         let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
         let context = Context::new();
         let writer = context
-            .mcap_writer_with_options(McapWriteOptions::new().compression(Some(McapCompression::Zstd)))
+            .mcap_writer_with_options(
+                McapWriteOptions::new()
+                    .compression(Some(McapCompression::Zstd))
+                    // zstd level 1: the recorder runs every step; level 3 (the default) cost
+                    // the run more time than the few % of file size it saves.
+                    .compression_level(1),
+            )
             .create(BufWriter::new(file))
             .map_err(|source| RecordError::Create { path: path.clone(), source })?;
         let mut record = BTreeMap::new();
@@ -169,6 +177,7 @@ impl Recorder {
             state_gate: RateGate::new(options.state_hz),
             options,
             layout: None,
+            json: json::JsonWriter::default(),
             summary: RecordSummary::default(),
         })
     }
@@ -182,6 +191,15 @@ impl Recorder {
         let tips = &self.options.tip_bodies;
         self.layout.get_or_insert_with(|| Layout {
             rigid_entities: model.bodies.iter().filter_map(|b| rigid_entity(b, 0)).collect(),
+            transforms: model
+                .bodies
+                .iter()
+                .map(|b| FrameTransform {
+                    parent_frame_id: "world".into(),
+                    child_frame_id: b.name.clone(),
+                    ..FrameTransform::default()
+                })
+                .collect(),
             scalar_joints: json::scalar_joints(model),
             tip_joints: (0..model.joints.len())
                 .filter(|&i| model.joints[i].feedback || tips.contains(&model.joints[i].child))
@@ -200,28 +218,24 @@ impl Recorder {
             return Ok(());
         }
         self.layout(model);
-        let layout = self.layout.as_ref().expect("layout was just built");
+        let layout = self.layout.as_mut().expect("layout was just built");
         if write_state {
-            for (i, body) in model.bodies.iter().enumerate() {
+            for (i, msg) in layout.transforms.iter_mut().enumerate() {
                 let p = state.body_pose(BodyId(i));
-                let msg = FrameTransform {
-                    timestamp: Some(timestamp(t_ns)),
-                    parent_frame_id: "world".into(),
-                    child_frame_id: body.name.clone(),
-                    translation: Some(Vector3 { x: p.translation.x, y: p.translation.y, z: p.translation.z }),
-                    rotation: Some(quaternion(p.rotation)),
-                };
-                self.tf.log_with_time(&msg, t_ns);
+                msg.timestamp = Some(timestamp(t_ns));
+                msg.translation = Some(Vector3 { x: p.translation.x, y: p.translation.y, z: p.translation.z });
+                msg.rotation = Some(quaternion(p.rotation));
+                self.tf.log_with_time(msg, t_ns);
             }
-            self.summary.tf += model.bodies.len() as u64;
+            self.summary.tf += layout.transforms.len() as u64;
             if !layout.scalar_joints.is_empty() {
-                let msg = json::joint_states(model, state, &layout.scalar_joints, t_ns);
-                self.joint_states.log_with_meta(msg.to_string().as_bytes(), PartialMetadata::with_log_time(t_ns));
+                self.json.joint_states(model, state, &layout.scalar_joints, t_ns);
+                self.joint_states.log_with_meta(&self.json.bytes, PartialMetadata::with_log_time(t_ns));
                 self.summary.joint_states += 1;
             }
             for &j in &layout.tip_joints {
-                let msg = json::tip_wrench(model, state, j, t_ns);
-                self.tip_wrench.log_with_meta(msg.to_string().as_bytes(), PartialMetadata::with_log_time(t_ns));
+                self.json.tip_wrench(model, state, j, t_ns);
+                self.tip_wrench.log_with_meta(&self.json.bytes, PartialMetadata::with_log_time(t_ns));
                 self.summary.tip_wrench += 1;
             }
         }
