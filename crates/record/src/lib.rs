@@ -7,7 +7,7 @@
 //!
 //! Channels:
 //! - `/tf` — `foxglove.FrameTransform` (protobuf), one per rigid body, parent `world`, child =
-//!   body name;
+//!   body name (static bodies at the scene rate, the others at the state rate);
 //! - `/scene` — `foxglove.SceneUpdate` (protobuf): rigid collision shapes in their body frames
 //!   plus every soft body's surface as a triangle list at its current node positions;
 //! - `/psm/joint_states` — JSON, [`JOINT_STATES_SCHEMA`] (as `sensor_msgs/JointState`);

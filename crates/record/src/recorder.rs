@@ -10,7 +10,7 @@ use foxglove::messages::{FrameTransform, SceneEntity, SceneUpdate, Vector3};
 use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
-use sim_core::model::{BodyId, JointId, SoftBodyId};
+use sim_core::model::{BodyId, BodyKind, JointId, SoftBodyId};
 use sim_core::{Model, State};
 
 use crate::error::RecordError;
@@ -49,7 +49,8 @@ pub struct RunMetadata {
 pub struct RecordOptions {
     /// Rate of `/scene` (Hz of simulated time); the default 30 Hz matches a screen.
     pub scene_hz: f64,
-    /// Rate of `/tf`, `/psm/joint_states` and `/psm/tip/wrench` (Hz); `None`: every step.
+    /// Rate of `/tf` (moving bodies), `/psm/joint_states` and `/psm/tip/wrench` (Hz); `None`:
+    /// every step. Static bodies' frames are written with each `/scene`.
     pub state_hz: Option<f64>,
     /// Bodies whose parent joint goes on `/psm/tip/wrench` even without joint feedback (the
     /// contact force is still known): e.g. the probe of a built-in scene.
@@ -65,7 +66,7 @@ impl Default for RecordOptions {
 /// Messages written per channel, returned by [`Recorder::finish`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct RecordSummary {
-    /// `/tf` messages (one per rigid body and sample).
+    /// `/tf` messages (one per moving body and sample, one per static body and scene).
     pub tf: u64,
     /// `/scene` messages.
     pub scene: u64,
@@ -144,7 +145,10 @@ impl Recorder {
                     .compression(Some(McapCompression::Zstd))
                     // zstd level 1: the recorder runs every step; level 3 (the default) cost
                     // the run more time than the few % of file size it saves.
-                    .compression_level(1),
+                    .compression_level(1)
+                    // Single-threaded: worker threads measured no faster on a loaded 2-core machine
+                    // (the stream is a few MB/min) and a recording then spawns no threads.
+                    .compression_threads(0),
             )
             .create(BufWriter::new(file))
             .map_err(|source| RecordError::Create { path: path.clone(), source })?;
@@ -219,15 +223,20 @@ impl Recorder {
         }
         self.layout(model);
         let layout = self.layout.as_mut().expect("layout was just built");
-        if write_state {
-            for (i, msg) in layout.transforms.iter_mut().enumerate() {
-                let p = state.body_pose(BodyId(i));
-                msg.timestamp = Some(timestamp(t_ns));
-                msg.translation = Some(Vector3 { x: p.translation.x, y: p.translation.y, z: p.translation.z });
-                msg.rotation = Some(quaternion(p.rotation));
-                self.tf.log_with_time(msg, t_ns);
+        // Static bodies never move: their frames go out with the scene, not every step.
+        for (i, msg) in layout.transforms.iter_mut().enumerate() {
+            let fixed = model.bodies[i].kind == BodyKind::Static;
+            if !(if fixed { write_scene } else { write_state }) {
+                continue;
             }
-            self.summary.tf += layout.transforms.len() as u64;
+            let p = state.body_pose(BodyId(i));
+            msg.timestamp = Some(timestamp(t_ns));
+            msg.translation = Some(Vector3 { x: p.translation.x, y: p.translation.y, z: p.translation.z });
+            msg.rotation = Some(quaternion(p.rotation));
+            self.tf.log_with_time(msg, t_ns);
+            self.summary.tf += 1;
+        }
+        if write_state {
             if !layout.scalar_joints.is_empty() {
                 self.json.joint_states(model, state, &layout.scalar_joints, t_ns);
                 self.joint_states.log_with_meta(&self.json.bytes, PartialMetadata::with_log_time(t_ns));

@@ -41,6 +41,10 @@ fn dropping_a_recorder_still_finishes_the_file() {
     let bytes = std::fs::read(&path).unwrap();
     mcap::read::footer(&bytes).expect("footer present");
     let stats = mcap::Summary::read(&bytes).unwrap().expect("summary present").stats.unwrap();
-    // Every step: /tf per body and /psm/joint_states; /scene only at its first 30 Hz tick (t = 0).
-    assert_eq!(stats.message_count, 10 * scene.model.bodies.len() as u64 + 10 + 1);
+    // Every step: /tf per moving body and /psm/joint_states; at the first 30 Hz tick only
+    // (t = 0): /scene and the static bodies' /tf.
+    let bodies = &scene.model.bodies;
+    let fixed = bodies.iter().filter(|b| b.kind == sim_core::model::BodyKind::Static).count() as u64;
+    let moving = bodies.len() as u64 - fixed;
+    assert_eq!(stats.message_count, 10 * moving + 10 + 1 + fixed);
 }

@@ -71,6 +71,12 @@ fn messages_on<'a>(bytes: &'a [u8], topic: &str) -> Vec<mcap::Message<'a>> {
         .collect()
 }
 
+/// (moving, static) body counts: static frames are written with the scene only.
+fn body_counts(scene: &BuiltinScene) -> (u64, u64) {
+    let fixed = scene.model.bodies.iter().filter(|b| b.kind == sim_core::model::BodyKind::Static).count() as u64;
+    (scene.model.bodies.len() as u64 - fixed, fixed)
+}
+
 fn probe_options(scene: &BuiltinScene) -> RecordOptions {
     RecordOptions { tip_bodies: scene.probe.into_iter().collect(), ..RecordOptions::default() }
 }
@@ -108,13 +114,14 @@ fn message_counts_follow_the_rates_in_simulated_time() {
     let scene = sponge_lattice([5, 5, 3]).unwrap();
     let (scene, bytes, truth) = record_sponge("rates", duration, probe_options(&scene));
     let samples = truth.steps + 1; // the initial state and every step
-    let nb = scene.model.bodies.len() as u64;
-    assert_eq!(messages_on(&bytes, TF_TOPIC).len() as u64, samples * nb);
+    let (moving, fixed) = body_counts(&scene);
+    assert!(moving > 0 && fixed > 0, "the sponge scene has both kinds");
+    let scenes = 31; // 30 Hz from t = 0 to t = 1 s inclusive: ticks 0, 1/30, …, 30/30.
+    assert_eq!(messages_on(&bytes, TF_TOPIC).len() as u64, samples * moving + scenes * fixed);
     assert_eq!(messages_on(&bytes, JOINT_STATES_TOPIC).len() as u64, samples);
     assert_eq!(messages_on(&bytes, TIP_WRENCH_TOPIC).len() as u64, samples);
-    // 30 Hz from t = 0 to t = 1 s inclusive: ticks 0, 1/30, …, 30/30.
     let scene_msgs = messages_on(&bytes, SCENE_TOPIC);
-    assert_eq!(scene_msgs.len(), 31);
+    assert_eq!(scene_msgs.len() as u64, scenes);
     // Each /scene message lies within half a step of its tick k/30 s.
     let half_step_ns = sim_time_ns(scene.model.dt() / 2.0);
     for (k, m) in scene_msgs.iter().enumerate() {
@@ -123,7 +130,7 @@ fn message_counts_follow_the_rates_in_simulated_time() {
         assert_eq!(m.publish_time, m.log_time);
     }
     let stats = mcap::Summary::read(&bytes).unwrap().unwrap().stats.expect("statistics present");
-    assert_eq!(stats.message_count, samples * (nb + 2) + 31);
+    assert_eq!(stats.message_count, samples * (moving + 2) + scenes * (fixed + 1));
     assert_eq!(stats.message_end_time, sim_time_ns(truth.steps as f64 * scene.model.dt()));
 }
 
@@ -135,7 +142,8 @@ fn scene_rate_and_state_rate_are_options() {
     // 10 Hz over 0.5 s: ticks 0 … 5; 100 Hz: ticks 0 … 50.
     assert_eq!(messages_on(&bytes, SCENE_TOPIC).len(), 6);
     assert_eq!(messages_on(&bytes, JOINT_STATES_TOPIC).len(), 51);
-    assert_eq!(messages_on(&bytes, TF_TOPIC).len(), 51 * scene.model.bodies.len());
+    let (moving, fixed) = body_counts(&scene);
+    assert_eq!(messages_on(&bytes, TF_TOPIC).len() as u64, 51 * moving + 6 * fixed);
 }
 
 #[test]
