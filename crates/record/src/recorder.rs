@@ -143,8 +143,8 @@ impl Recorder {
             .mcap_writer_with_options(
                 McapWriteOptions::new()
                     .compression(Some(McapCompression::Zstd))
-                    // zstd level 1: the recorder runs every step; level 3 (the default) cost
-                    // the run more time than the few % of file size it saves.
+                    // zstd level 1: compression is the recorder's largest cost (perf: 5.5 % of the
+                    // run at the default level 3, 2.8 % at level 1) for a 5 % larger file.
                     .compression_level(1)
                     // Single-threaded: worker threads measured no faster on a loaded 2-core machine
                     // (the stream is a few MB/min) and a recording then spawns no threads.
