@@ -25,8 +25,10 @@ enum Command {
     Psm(commands::psm::PsmArgs),
     /// Check AMBF description (ADF) files: what they build, with warnings.
     Scene(commands::scene::SceneArgs),
-    /// Run a thesis experiment (approach, joint, cartesian, sinusoid): CSVs and a JSON summary.
+    /// Run a thesis experiment (approach, joint, cartesian, sinusoid, stiffness-sweep, mesh-sweep): CSVs and a JSON summary.
     Experiment(commands::experiment::ExperimentArgs),
+    /// Run every thesis experiment and write report.md, summary.json and PNG figures.
+    Reproduce(commands::reproduce::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Psm(args) => commands::psm::run(args, &mut stdout),
         Command::Scene(args) => commands::scene::run(args, &mut stdout),
         Command::Experiment(args) => commands::experiment::run(args, &mut stdout),
+        Command::Reproduce(args) => commands::reproduce::run(args, &mut stdout),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

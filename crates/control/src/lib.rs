@@ -10,5 +10,6 @@ pub mod filter;
 pub mod force_law;
 pub mod metrics;
 pub mod pid;
+pub mod report;
 pub mod stats;
 pub mod trajectory;

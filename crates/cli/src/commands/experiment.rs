@@ -2,7 +2,8 @@
 
 use crate::error::CliError;
 use control::experiment::{
-    self, ApproachOptions, Body, Controller, LoopOptions, Run, SinusoidOptions, SlidingOptions, summarize, write_csv,
+    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
+    StiffnessSweepOptions, summarize, write_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -19,6 +20,12 @@ pub enum ExperimentName {
     Cartesian,
     /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz.
     Sinusoid,
+    /// Test 3.1: Cartesian sliding on the sponge with kLST 0.008/0.08/0.8 and kMT
+    /// 0.0005/0.005/0.05 (--body and --controller are ignored).
+    StiffnessSweep,
+    /// Test 3.2: Cartesian sliding on 5x5x3, 9x9x5 and 13x13x7 sponge lattices of one size
+    /// (--body and --controller are ignored).
+    MeshSweep,
 }
 
 impl ExperimentName {
@@ -28,6 +35,8 @@ impl ExperimentName {
             Self::Joint => "joint",
             Self::Cartesian => "cartesian",
             Self::Sinusoid => "sinusoid",
+            Self::StiffnessSweep => "stiffness-sweep",
+            Self::MeshSweep => "mesh-sweep",
         }
     }
 }
@@ -129,7 +138,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if !(args.noise_std.is_finite() && args.noise_std >= 0.0) {
         return Err(CliError::Usage(format!("--noise-std must be finite and >= 0, got {}", args.noise_std)));
     }
-    let default_runs = if matches!(args.name, ExperimentName::Joint | ExperimentName::Cartesian) { 10 } else { 1 };
+    let default_runs = if matches!(args.name, ExperimentName::Approach | ExperimentName::Sinusoid) { 1 } else { 10 };
     let runs = args.runs.unwrap_or(default_runs);
     if runs == 0 || runs > 10_000 {
         return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
@@ -138,6 +147,11 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     control.sensor.noise_std = args.noise_std;
     control.sensor.latency_steps = args.latency_steps;
     control.sensor.seed = args.seed;
+    if matches!(args.name, ExperimentName::StiffnessSweep | ExperimentName::MeshSweep) {
+        let sliding =
+            SlidingOptions { control, runs, seed: args.seed, segment_s: args.segment_s, ..Default::default() };
+        return run_sweep(args, sliding, out);
+    }
     let bodies = bodies(args.body);
     let controllers = controllers(args.name, args.controller);
     let sinusoid_options = SinusoidOptions { control: control.clone(), runs, seed: args.seed, ..Default::default() };
@@ -165,6 +179,9 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
             experiment::sliding(&bodies, &controllers, &options, &tick)
         }
         ExperimentName::Sinusoid => experiment::sinusoid(&bodies, &controllers, &sinusoid_options, &tick),
+        ExperimentName::StiffnessSweep | ExperimentName::MeshSweep => {
+            return Err(CliError::Runtime("sweeps are run by run_sweep".into()));
+        }
     }
     .map_err(usage)?;
     bar.finish_and_clear();
@@ -187,6 +204,53 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let json = serde_json::json!({ "summary": summary, "runs": results });
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
+    std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
+    writeln!(out, "{}", path.display())?;
+    Ok(())
+}
+
+fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(message);
+    bar
+}
+
+/// The Test 3 sweeps: DIR/<sweep>/<parameter>-<value>/run-<k>.csv and DIR/<sweep>/summary.json.
+fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::io::Write) -> Result<(), CliError> {
+    let usage = |e: experiment::ExperimentError| match e {
+        experiment::ExperimentError::InvalidOption { .. } => CliError::Usage(e.to_string()),
+        other => CliError::Runtime(other.to_string()),
+    };
+    let runs = sliding.runs;
+    let result = if args.name == ExperimentName::StiffnessSweep {
+        let options = StiffnessSweepOptions { sliding, ..Default::default() };
+        let bar = progress_bar((options.k_lst.len() + options.k_mt.len()) * runs, args.name.name());
+        let result = experiment::stiffness_sweep(&options, &|| bar.inc(1));
+        bar.finish_and_clear();
+        result
+    } else {
+        let options = MeshSweepOptions { sliding, ..Default::default() };
+        let bar = progress_bar(options.counts.len() * runs, args.name.name());
+        let result = experiment::mesh_sweep(&options, &|| bar.inc(1));
+        bar.finish_and_clear();
+        result
+    }
+    .map_err(usage)?;
+    let dir = args.out.join(args.name.name());
+    for c in &result.conditions {
+        let run_dir = dir.join(format!("{}-{}", c.parameter, c.value));
+        create_dir(&run_dir)?;
+        for r in &c.runs {
+            write_csv(&run_dir.join(format!("run-{}.csv", r.index)), &r.rows).map_err(usage)?;
+        }
+    }
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&result).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
     writeln!(out, "{}", path.display())?;
     Ok(())

@@ -3,5 +3,6 @@
 pub mod bench;
 pub mod experiment;
 pub mod psm;
+pub mod reproduce;
 pub mod run;
 pub mod scene;

@@ -3,7 +3,7 @@
 
 use super::ExperimentError;
 use super::run::{ControlLoop, Controller, LoopOptions, Reading, Run, Safety};
-use super::scene::{ArmSetup, Body, build_scene, compliant_insertion_gains};
+use super::scene::{ArmSetup, Body, build_scene_with, compliant_insertion_gains};
 use crate::adaptive::{AdaptiveConfig, AdaptiveForceLaw, RlsConfig};
 use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
@@ -265,7 +265,7 @@ fn loop_for(job: &Job, control: &LoopOptions, start: StartPose) -> Result<Contro
     };
     let mut sensor = control.sensor;
     sensor.seed = sensor.seed.wrapping_add(job.seed);
-    let scene = build_scene(job.body, &setup, sensor)?;
+    let scene = build_scene_with(job.body, &setup, sensor, &control.sponge)?;
     ControlLoop::new(scene, control)
 }
 

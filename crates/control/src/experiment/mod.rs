@@ -19,15 +19,17 @@ mod experiments;
 mod run;
 mod scene;
 mod summary;
+mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
 pub use run::{Controller, LoopOptions, Row, Run, RunMetrics, Safety, SinusoidResponse};
 pub use scene::{
-    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, Surface, build_scene,
-    compliant_insertion_gains,
+    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, SpongeSpec, Surface, build_scene,
+    build_scene_with, compliant_insertion_gains,
 };
 pub use summary::{Comparison, ConditionSummary, Summary, summarize};
+pub use sweeps::{MeshSweepOptions, StiffnessSweepOptions, SweepResult, force_roughness, mesh_sweep, stiffness_sweep};
 
 pub use psm::sensor_model::SensorModelConfig;
 

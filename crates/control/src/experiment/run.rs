@@ -56,6 +56,8 @@ pub struct LoopOptions {
     pub approach_count: u32,
     /// Longest approach (s) before it counts as failed. Default 20.
     pub approach_timeout_s: f64,
+    /// The sponge's lattice and material. Default the thesis sponge (9 × 9 × 5).
+    pub sponge: super::scene::SpongeSpec,
 }
 
 impl Default for LoopOptions {
@@ -71,6 +73,7 @@ impl Default for LoopOptions {
             approach_tolerance: 0.1,
             approach_count: 10,
             approach_timeout_s: 20.0,
+            sponge: super::scene::SpongeSpec::default(),
         }
     }
 }

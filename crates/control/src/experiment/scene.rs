@@ -82,6 +82,22 @@ const CLOTH_ITERATIONS: u32 = 8;
 const CYLINDER_RADIUS: f64 = 0.12;
 const CYLINDER_HALF_HEIGHT: f64 = 0.02;
 
+/// The sponge's lattice resolution and material; the sweeps vary them, everything else uses
+/// the default (the thesis sponge material on a 9 × 9 × 5 lattice).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpongeSpec {
+    /// Nodes along x, y, z over the fixed 25 × 25 × 5 cm size (each ≥ 2).
+    pub counts: [usize; 3],
+    /// Soft-body material.
+    pub material: SoftMaterial,
+}
+
+impl Default for SpongeSpec {
+    fn default() -> Self {
+        Self { counts: SPONGE_COUNTS, material: SoftMaterial::thesis_sponge() }
+    }
+}
+
 /// Where the tip may be checked against the body's surface.
 #[derive(Debug, Clone)]
 pub enum Surface {
@@ -179,6 +195,16 @@ fn base_for(body: Body) -> PsmBase {
 
 /// Builds `body`'s scene with the arm placed per `setup` and a sensor per `sensor`.
 pub fn build_scene(body: Body, setup: &ArmSetup, sensor: SensorModelConfig) -> Result<Scene, ExperimentError> {
+    build_scene_with(body, setup, sensor, &SpongeSpec::default())
+}
+
+/// [`build_scene`] with the sponge built per `sponge` (ignored for the other bodies).
+pub fn build_scene_with(
+    body: Body,
+    setup: &ArmSetup,
+    sensor: SensorModelConfig,
+    sponge: &SpongeSpec,
+) -> Result<Scene, ExperimentError> {
     if !(setup.gap.is_finite() && setup.gap >= 0.0) {
         return Err(ExperimentError::invalid("gap", format!("must be finite and >= 0, got {}", setup.gap)));
     }
@@ -213,12 +239,15 @@ pub fn build_scene(body: Body, setup: &ArmSetup, sensor: SensorModelConfig) -> R
             let spec = LatticeSpec {
                 min_corner: Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0),
                 size: Vector::new(sx, sy, sz),
-                counts: SPONGE_COUNTS,
+                counts: sponge.counts,
             };
-            let desc = SoftBodyDesc::lattice_bullet("sponge", spec, SPONGE_MASS, SoftMaterial::thesis_sponge());
+            if sponge.counts.iter().any(|&n| n < 2) {
+                return Err(ExperimentError::invalid("sponge.counts", format!("each >= 2, got {:?}", sponge.counts)));
+            }
+            let desc = SoftBodyDesc::lattice_bullet("sponge", spec, SPONGE_MASS, sponge.material.clone());
             let nodes = top_nodes(&desc.nodes, top);
             let soft = b.add_soft_body(desc);
-            Surface::Nodes { soft, nodes, spacing: sx / (SPONGE_COUNTS[0] - 1) as f64 }
+            Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
         }
         Body::Cloth => {
             let desc = SoftBodyDesc::cloth(

@@ -1,0 +1,71 @@
+//! `probesim reproduce`: every thesis experiment into one folder, with `report.md` beside the
+//! thesis's numbers, `summary.json` and PNG figures.
+
+use crate::error::CliError;
+use control::experiment::ExperimentError;
+use control::report::{ReportError, ReproduceOptions, reproduce, write_report};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Default runs per condition: sized so that the whole reproduction finishes in well under
+/// 10 minutes on a 2-core machine in a release build (see the report header for the measure).
+pub const DEFAULT_RUNS: usize = 5;
+/// Default seconds per path segment (thesis: 6), sized as [`DEFAULT_RUNS`].
+pub const DEFAULT_SEGMENT_S: f64 = 3.0;
+
+/// Arguments of `probesim reproduce`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  \
+probesim reproduce --out results\n  \
+probesim reproduce --runs 10 --segment-s 6   # the thesis's sizes (slow)\n\n\
+Runs approach, joint, cartesian, sinusoid, stiffness-sweep and mesh-sweep and writes\n\
+DIR/report.md, DIR/summary.json and DIR/figures/*.png; prints the report's path.\n\
+Use a release build.")]
+pub struct ReproduceArgs {
+    /// Output directory.
+    #[arg(long, default_value = "reproduction")]
+    out: PathBuf,
+    /// Runs per sliding and sweep condition (thesis: 10).
+    #[arg(long, default_value_t = DEFAULT_RUNS)]
+    runs: usize,
+    /// Seconds per path segment (thesis: 6).
+    #[arg(long, default_value_t = DEFAULT_SEGMENT_S)]
+    segment_s: f64,
+    /// Base seed of the path offsets and sensor noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn cli_error(e: ReportError) -> CliError {
+    match e {
+        ReportError::InvalidOption { .. } | ReportError::Experiment(ExperimentError::InvalidOption { .. }) => {
+            CliError::Usage(e.to_string())
+        }
+        other => CliError::Runtime(other.to_string()),
+    }
+}
+
+/// Runs `probesim reproduce`, printing where the report is.
+pub fn run(args: &ReproduceArgs, out: &mut dyn std::io::Write) -> Result<(), CliError> {
+    if args.runs == 0 || args.runs > 1000 {
+        return Err(CliError::Usage(format!("--runs must be in 1..=1000, got {}", args.runs)));
+    }
+    if !(args.segment_s.is_finite() && args.segment_s > 0.0 && args.segment_s <= 600.0) {
+        return Err(CliError::Usage(format!("--segment-s must be in (0, 600] s, got {}", args.segment_s)));
+    }
+    let mut options =
+        ReproduceOptions { runs: args.runs, segment_s: args.segment_s, seed: args.seed, ..Default::default() };
+    options.control.sensor.seed = args.seed;
+    let bar = ProgressBar::new(options.total_runs() as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} reproduce [{bar:30}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    let tick = || bar.inc(1);
+    let reproduction = reproduce(&options, &tick).map_err(cli_error)?;
+    bar.finish_and_clear();
+    let files = write_report(&args.out, &reproduction).map_err(cli_error)?;
+    writeln!(out, "{}", files.report.display())?;
+    Ok(())
+}

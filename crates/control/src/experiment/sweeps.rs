@@ -1,0 +1,207 @@
+//! Thesis Test 3: Cartesian sliding on the sponge while its material (Test 3.1, kLST and kMT)
+//! or its lattice resolution (Test 3.2) changes, with paired Wilcoxon tests between conditions.
+//!
+//! Every condition runs the same `runs` seeded path variations as [`super::sliding`] (same base
+//! seed, so run k of every condition follows the same path): the pairs of the Wilcoxon test
+//! differ only in the sponge.
+//!
+//! "Smoother force" (Test 3.2) is measured by [`force_roughness`]: the RMS of the filtered
+//! force's tick-to-tick difference after the approach. A constant or slowly varying force gives
+//! ~0; the jumps when the ball crosses a lattice edge dominate it.
+
+use super::ExperimentError;
+use super::experiments::{SlidingOptions, sliding};
+use super::run::{Controller, Run};
+use super::scene::{Body, SpongeSpec};
+use super::summary::{Comparison, ConditionSummary, summarize};
+use crate::stats::{WilcoxonOptions, wilcoxon_paired};
+use serde::Serialize;
+
+/// Options of [`stiffness_sweep`] (thesis Test 3.1, Table 4.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StiffnessSweepOptions {
+    /// Sliding settings shared by every condition (default: thesis path, 10 runs).
+    pub sliding: SlidingOptions,
+    /// kLST values, each run at the thesis sponge's kMT. Default 0.008, 0.08, 0.8.
+    pub k_lst: Vec<f64>,
+    /// kMT values, each run at the thesis sponge's kLST. Default 0.0005, 0.005, 0.05.
+    pub k_mt: Vec<f64>,
+}
+
+impl Default for StiffnessSweepOptions {
+    fn default() -> Self {
+        Self { sliding: SlidingOptions::default(), k_lst: vec![0.008, 0.08, 0.8], k_mt: vec![0.0005, 0.005, 0.05] }
+    }
+}
+
+/// Options of [`mesh_sweep`] (thesis Test 3.2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshSweepOptions {
+    /// Sliding settings shared by every condition.
+    pub sliding: SlidingOptions,
+    /// Lattice node counts (x, y, z) over the same 25 × 25 × 5 cm sponge, coarse to fine.
+    /// Default 5×5×3, 9×9×5 (the default sponge), 13×13×7.
+    pub counts: Vec<[usize; 3]>,
+}
+
+impl Default for MeshSweepOptions {
+    fn default() -> Self {
+        Self { sliding: SlidingOptions::default(), counts: vec![[5, 5, 3], [9, 9, 5], [13, 13, 7]] }
+    }
+}
+
+/// One condition of a sweep: its summary, its runs' force roughness, and the runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepCondition {
+    /// Which parameter varies ("kLST", "kMT", "lattice").
+    pub parameter: &'static str,
+    /// Its value, in words (e.g. "0.08", "9x9x5").
+    pub value: String,
+    /// The usual per-condition summary; its `condition` key is `<experiment>/<parameter>=<value>`.
+    pub summary: ConditionSummary,
+    /// [`force_roughness`] of each run with an approach, by run index (N).
+    #[serde(rename = "force_roughness_N")]
+    pub force_roughness_n: Vec<f64>,
+    /// Mean of `force_roughness_n` (N).
+    #[serde(rename = "mean_force_roughness_N")]
+    pub mean_force_roughness_n: Option<f64>,
+    /// The runs (rows are not serialized).
+    pub runs: Vec<Run>,
+}
+
+/// A sweep's conditions and the paired comparisons between them.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepResult {
+    /// "stiffness-sweep" or "mesh-sweep".
+    pub experiment: &'static str,
+    /// Conditions, in sweep order.
+    pub conditions: Vec<SweepCondition>,
+    /// Wilcoxon signed-rank tests on the error integrals of every pair of conditions that
+    /// vary the same parameter.
+    pub comparisons: Vec<Comparison>,
+    /// The same on the force roughness (mesh sweep: is the finer mesh smoother?).
+    pub roughness_comparisons: Vec<Comparison>,
+}
+
+/// RMS (N) of the force's tick-to-tick difference over the rows from `start_s` on, or `None`
+/// with fewer than two such rows.
+pub fn force_roughness(run: &Run) -> Option<f64> {
+    let start = run.approach_reached_s?;
+    let f: Vec<f64> = run.rows.iter().filter(|r| r.t >= start).map(|r| r.f_read).collect();
+    if f.len() < 2 {
+        return None;
+    }
+    let sum: f64 = f.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    Some((sum / (f.len() - 1) as f64).sqrt())
+}
+
+fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError> {
+    if values.is_empty() || values.iter().any(|v| !(v.is_finite() && (0.0..=1.0).contains(v))) {
+        return Err(ExperimentError::invalid(field, format!("need at least one value in [0, 1], got {values:?}")));
+    }
+    Ok(())
+}
+
+/// Test 3.1: Cartesian sliding at 2 N on the sponge for each kLST (at the thesis kMT) and each
+/// kMT (at the thesis kLST), `sliding.runs` paired runs each.
+pub fn stiffness_sweep(
+    options: &StiffnessSweepOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepResult, ExperimentError> {
+    check_unit("k_lst", &options.k_lst)?;
+    check_unit("k_mt", &options.k_mt)?;
+    let base = SpongeSpec::default();
+    let mut specs = Vec::new();
+    for &k in &options.k_lst {
+        let mut s = base.clone();
+        s.material.k_lst = k;
+        specs.push(("kLST", format!("{k}"), s));
+    }
+    for &k in &options.k_mt {
+        let mut s = base.clone();
+        s.material.k_mt = k;
+        specs.push(("kMT", format!("{k}"), s));
+    }
+    run_sweep("stiffness-sweep", &options.sliding, specs, progress)
+}
+
+/// Test 3.2: Cartesian sliding at 2 N on sponges of the same size and material with each
+/// lattice resolution, `sliding.runs` paired runs each.
+pub fn mesh_sweep(options: &MeshSweepOptions, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, ExperimentError> {
+    if options.counts.is_empty() || options.counts.iter().flatten().any(|&n| !(2..=64).contains(&n)) {
+        return Err(ExperimentError::invalid("counts", "need at least one lattice, each count in 2..=64"));
+    }
+    let specs = options
+        .counts
+        .iter()
+        .map(|&counts| {
+            let spec = SpongeSpec { counts, ..SpongeSpec::default() };
+            ("lattice", format!("{}x{}x{}", counts[0], counts[1], counts[2]), spec)
+        })
+        .collect();
+    run_sweep("mesh-sweep", &options.sliding, specs, progress)
+}
+
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+fn run_sweep(
+    experiment: &'static str,
+    sliding_options: &SlidingOptions,
+    specs: Vec<(&'static str, String, SpongeSpec)>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepResult, ExperimentError> {
+    let mut conditions = Vec::new();
+    for (parameter, value, sponge) in specs {
+        let mut options = sliding_options.clone();
+        options.control.sponge = sponge;
+        let mut runs = sliding(&[Body::Sponge], &[Controller::ThesisCartesian], &options, progress)?;
+        let name = format!("{experiment}/{parameter}={value}");
+        for r in &mut runs {
+            r.experiment = experiment;
+            r.variation = format!("{parameter} = {value}, {}", r.variation);
+        }
+        let mut summary = summarize(experiment, &runs)
+            .conditions
+            .into_iter()
+            .next()
+            .ok_or_else(|| ExperimentError::invalid("runs", "a sweep condition produced no runs"))?;
+        summary.condition = name;
+        let force_roughness_n: Vec<f64> = runs.iter().filter_map(force_roughness).collect();
+        let mean_force_roughness_n = mean(&force_roughness_n);
+        conditions.push(SweepCondition { parameter, value, summary, force_roughness_n, mean_force_roughness_n, runs });
+    }
+    let mut comparisons = Vec::new();
+    let mut roughness_comparisons = Vec::new();
+    for (i, a) in conditions.iter().enumerate() {
+        for b in conditions.iter().skip(i + 1).filter(|b| b.parameter == a.parameter) {
+            comparisons.push(compare(
+                &a.summary.condition,
+                &b.summary.condition,
+                &a.summary.error_integral_ns,
+                &b.summary.error_integral_ns,
+            ));
+            roughness_comparisons.push(compare(
+                &a.summary.condition,
+                &b.summary.condition,
+                &a.force_roughness_n,
+                &b.force_roughness_n,
+            ));
+        }
+    }
+    Ok(SweepResult { experiment, conditions, comparisons, roughness_comparisons })
+}
+
+/// Paired two-sided Wilcoxon of `x` against `y`.
+fn compare(a: &str, b: &str, x: &[f64], y: &[f64]) -> Comparison {
+    let (p_value, note) = if x.len() != y.len() {
+        (None, Some("conditions have different numbers of completed runs".to_string()))
+    } else {
+        match wilcoxon_paired(x, y, &WilcoxonOptions::default()) {
+            Ok(r) => (Some(r.p_value), None),
+            Err(e) => (None, Some(e.to_string())),
+        }
+    };
+    Comparison { a: a.to_string(), b: b.to_string(), p_value, note }
+}

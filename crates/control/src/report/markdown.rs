@@ -1,0 +1,217 @@
+//! `report.md`: our numbers beside the thesis's, one table per experiment.
+
+use super::Reproduction;
+use super::thesis::{
+    THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_SINUSOID, THESIS_SLIDING,
+};
+use crate::experiment::{Body, Comparison, ConditionSummary, Controller, SweepResult};
+use std::fmt::Write;
+
+fn n(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".to_string(), |v| format!("{v:.3}"))
+}
+
+fn p(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".to_string(), |v| format!("{v:.4}"))
+}
+
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+fn comparison_p<'c>(comparisons: &'c [Comparison], a: &str, b: &str) -> Option<&'c Comparison> {
+    comparisons.iter().find(|c| (c.a == a && c.b == b) || (c.a == b && c.b == a))
+}
+
+fn p_cell(c: Option<&Comparison>) -> String {
+    match c {
+        Some(Comparison { p_value: Some(v), .. }) => p(Some(*v)),
+        Some(Comparison { note: Some(note), .. }) => format!("— ({note})"),
+        _ => "—".to_string(),
+    }
+}
+
+fn safety(c: &ConditionSummary) -> String {
+    format!("{}/{}/{}", c.aborted, c.penetrated, c.force_limit_exceeded)
+}
+
+/// The report's markdown; `figures` are paths relative to the report.
+pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
+    let mut s = String::new();
+    let o = &r.options;
+    let _ = writeln!(s, "# probesim: reproduction of the thesis experiments\n");
+    let _ = writeln!(
+        s,
+        "Sizes: {} runs per sliding/sweep condition (thesis: 10), {} s per path segment (thesis: 6), \
+         sinusoid {:?} Hz for max({} periods, {} s), control at {} Hz, seed {}. Wall time {:.1} s.\n",
+        o.runs, o.segment_s, o.frequencies_hz, o.sinusoid_cycles, o.sinusoid_min_s, o.control.rate_hz, o.seed, r.wall_s
+    );
+    let _ = writeln!(
+        s,
+        "Metrics are over the rows after the approach reached its target. Errors are \\|F − F*\\| of the \
+         filtered (N = 10 moving average) world-z force. p values: two-sided paired Wilcoxon signed-rank \
+         on the per-run ∫\\|F − F*\\| dt (run k of every condition follows the same seeded path). \
+         Safety = aborted/penetrated/force-limit runs.\n"
+    );
+
+    let sliding = r.sliding_summary();
+    let _ = writeln!(s, "## Tests 1 and 2.1: sliding at 2 N (mean \\|F − F*\\|, N)\n");
+    let _ = writeln!(
+        s,
+        "| body | Cartesian (ours) | Cartesian (thesis) | joint (ours) | joint (thesis) | p Cartesian vs joint | safety C / J |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for t in THESIS_SLIDING {
+        let Some(body) = Body::parse(t.body) else { continue };
+        let find = |c: Controller| sliding.conditions.iter().find(|x| x.body == body && x.controller == c);
+        let (cart, joint) = (find(Controller::ThesisCartesian), find(Controller::ThesisJoint));
+        let cmp = match (cart, joint) {
+            (Some(a), Some(b)) => comparison_p(&sliding.comparisons, &a.condition, &b.condition),
+            _ => None,
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
+            t.body,
+            n(cart.and_then(|c| c.mean_abs_error_n)),
+            t.cartesian_n,
+            n(joint.and_then(|c| c.mean_abs_error_n)),
+            t.joint_n,
+            p_cell(cmp),
+            cart.map_or("—".into(), safety),
+            joint.map_or("—".into(), safety),
+        );
+    }
+
+    let sinusoid = r.sinusoid_summary();
+    let _ = writeln!(s, "\n## Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) N, Cartesian control\n");
+    let _ = writeln!(s, "| body | f (Hz) | mean \\|F − F*\\| (N) | thesis | gain | phase lag (deg) | safety |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for c in &sinusoid.conditions {
+        let f = c.frequency_hz.unwrap_or(f64::NAN);
+        let thesis = THESIS_SINUSOID.iter().find(|(tf, _)| (tf - f).abs() < 1e-9).map_or("—", |(_, t)| *t);
+        let _ = writeln!(
+            s,
+            "| {} | {f} | {} | {thesis} | {} | {} | {} |",
+            c.body.name(),
+            n(c.mean_abs_error_n),
+            n(c.gain),
+            n(c.phase_lag_rad.map(f64::to_degrees)),
+            safety(c)
+        );
+    }
+
+    let approach = r.approach_summary();
+    let _ = writeln!(s, "\n## §4.3.1: approach to 2 N, hold, then 1.5 N and 1 N\n");
+    let _ = writeln!(s, "| body | reached 2 N at (s) | mean \\|F − F*\\| after (N) | max \\|F − F*\\| (N) | safety |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for c in &approach.conditions {
+        let reached = r.approach.iter().find(|x| x.body == c.body).and_then(|x| x.approach_reached_s);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            c.body.name(),
+            n(reached),
+            n(c.mean_abs_error_n),
+            n(c.max_abs_error_n),
+            safety(c)
+        );
+    }
+
+    let _ = writeln!(s, "\n## Test 3.1: sponge stiffness, Cartesian sliding at 2 N\n");
+    sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
+    sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
+
+    let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
+    let _ = writeln!(
+        s,
+        "Smoothness = RMS of the filtered force's tick-to-tick difference after the approach (N per 10 ms \
+         tick); the jumps as the ball crosses lattice edges dominate it. Thesis: {THESIS_MESH}.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| lattice | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for c in &r.mesh.conditions {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            c.value,
+            n(c.summary.mean_abs_error_n),
+            n(c.summary.max_abs_error_n),
+            n(mean(&c.summary.error_integral_ns)),
+            p(c.mean_force_roughness_n),
+            safety(&c.summary)
+        );
+    }
+    let _ = writeln!(s, "\n| pair | p (∫\\|F − F*\\| dt) | p (RMS ΔF) |");
+    let _ = writeln!(s, "|---|---|---|");
+    for (a, b) in r.mesh.comparisons.iter().zip(&r.mesh.roughness_comparisons) {
+        let _ = writeln!(s, "| {} vs {} | {} | {} |", short(&a.a), short(&a.b), p_cell(Some(a)), p_cell(Some(b)));
+    }
+
+    let _ = writeln!(s, "\n## Figures\n");
+    for f in figures {
+        let _ = writeln!(s, "![{f}]({f})\n");
+    }
+    s
+}
+
+fn short(key: &str) -> &str {
+    key.rsplit('/').next().unwrap_or(key)
+}
+
+fn sweep_table(
+    s: &mut String,
+    sweep: &SweepResult,
+    parameter: &str,
+    thesis: &[(f64, f64)],
+    thesis_p: &[(f64, f64, f64)],
+) {
+    let _ = writeln!(
+        s,
+        "| {parameter} | mean \\|F − F*\\| (N) | thesis | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let conditions: Vec<_> = sweep.conditions.iter().filter(|c| c.parameter == parameter).collect();
+    let value_of = |v: &str| v.parse::<f64>().ok();
+    for c in &conditions {
+        let t = value_of(&c.value)
+            .and_then(|v| thesis.iter().find(|(tv, _)| (tv - v).abs() <= 1e-12 * tv.abs().max(1.0)))
+            .map_or("—".to_string(), |(_, e)| format!("{e:.2}"));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {t} | {} | {} | {} |",
+            c.value,
+            n(c.summary.mean_abs_error_n),
+            n(mean(&c.summary.error_integral_ns)),
+            p(c.mean_force_roughness_n),
+            safety(&c.summary)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n| {parameter} pair | p (ours) | p (thesis, Table G.{}) |",
+        if parameter == "kLST" { 2 } else { 3 }
+    );
+    let _ = writeln!(s, "|---|---|---|");
+    for cmp in sweep.comparisons.iter().filter(|c| conditions.iter().any(|x| x.summary.condition == c.a)) {
+        let (a, b) = (short(&cmp.a), short(&cmp.b));
+        let va = a.split('=').nth(1).and_then(|v| v.parse::<f64>().ok());
+        let vb = b.split('=').nth(1).and_then(|v| v.parse::<f64>().ok());
+        let tp = match (va, vb) {
+            (Some(va), Some(vb)) => thesis_p
+                .iter()
+                .find(|(x, y, _)| (same(*x, va) && same(*y, vb)) || (same(*x, vb) && same(*y, va)))
+                .map_or("—".to_string(), |(_, _, p)| format!("{p:.4}")),
+            _ => "—".to_string(),
+        };
+        let _ = writeln!(s, "| {a} vs {b} | {} | {tp} |", p_cell(Some(cmp)));
+    }
+    let _ = writeln!(s);
+}
+
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+}

@@ -1,0 +1,270 @@
+//! The figures, in the thesis's style (Figs. 5.4–5.11): stacked time series of one run, and
+//! box plots of the error integral per condition.
+
+use super::{ReportError, Reproduction};
+use crate::experiment::{Run, SweepResult};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// The family name under which the embedded font is registered.
+pub const FONT_FAMILY: &str = "sans-serif";
+
+/// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE-DejaVu.txt`).
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() -> Result<(), String> {
+    let mut result = Ok(());
+    REGISTER.call_once(|| {
+        result = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT)
+            .map_err(|_| "the embedded DejaVu Sans font did not parse".to_string());
+    });
+    result
+}
+
+fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
+    move |reason| ReportError::Plot { path: path.to_path_buf(), reason }
+}
+
+/// Lower and upper bounds of `values` padded by 5 % (and at least 1e-3 of the scale) so
+/// that flat curves stay visible.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-3 * hi.abs().max(lo.abs()).max(1e-3));
+    (lo - pad, hi + pad)
+}
+
+type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
+
+/// One panel: `series` against time, y axis named `y_desc`.
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: Option<&str>,
+    y_desc: &str,
+    series: &[Series],
+) -> Result<(), String> {
+    let (x0, x1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.0)));
+    let (y0, y1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)));
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(6).x_label_area_size(28).y_label_area_size(70);
+    if let Some(t) = title {
+        builder.caption(t, (FONT_FAMILY, 18));
+    }
+    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_desc)
+        .label_style((FONT_FAMILY, 12))
+        .axis_desc_style((FONT_FAMILY, 13))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (name, colour, points) in series {
+        let colour = *colour;
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT_FAMILY, 12))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+const READ: RGBColor = RGBColor(0, 90, 200);
+const DESIRED: RGBColor = RGBColor(220, 60, 30);
+
+/// A run as the thesis draws it (Fig. 5.11): force read vs desired, |F − F*|, and desired vs
+/// read X, Y, Z, stacked, from the end of the approach on. Writes a PNG at `path`.
+pub fn time_series_plot(path: &Path, title: &str, run: &Run) -> Result<(), ReportError> {
+    let err = plot_error(path);
+    register_font().map_err(&err)?;
+    let start = run.approach_reached_s.unwrap_or(0.0);
+    let rows: Vec<_> = run.rows.iter().filter(|r| r.t >= start).collect();
+    let pts = |f: &dyn Fn(&crate::experiment::Row) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.t - start, f(r))).collect()
+    };
+    let root = BitMapBackend::new(path, (900, 1200)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let areas = root.split_evenly((5, 1));
+    panel(
+        &areas[0],
+        Some(title),
+        "F (N)",
+        &[("F read", READ, pts(&|r| r.f_read)), ("F desired", DESIRED, pts(&|r| r.f_target))],
+    )
+    .map_err(&err)?;
+    panel(&areas[1], None, "|F − F*| (N)", &[("|error|", READ, pts(&|r| r.error.abs()))]).map_err(&err)?;
+    panel(&areas[2], None, "X (m)", &[("X read", READ, pts(&|r| r.x_read)), ("X desired", DESIRED, pts(&|r| r.x_des))])
+        .map_err(&err)?;
+    panel(&areas[3], None, "Y (m)", &[("Y read", READ, pts(&|r| r.y_read)), ("Y desired", DESIRED, pts(&|r| r.y_des))])
+        .map_err(&err)?;
+    panel(&areas[4], None, "Z (m)", &[("Z read", READ, pts(&|r| r.z_read)), ("Z desired", DESIRED, pts(&|r| r.z_des))])
+        .map_err(&err)?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// Quartiles by linear interpolation between order statistics (type 7, R's default).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let h = (sorted.len() - 1) as f64 * q;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// Box plots (box: quartiles, bar: median, whiskers: min–max, dots: runs) of one value list
+/// per named condition, y axis `y_desc`. Conditions without values are left empty.
+pub fn box_plot(path: &Path, title: &str, y_desc: &str, groups: &[(String, Vec<f64>)]) -> Result<(), ReportError> {
+    let err = plot_error(path);
+    register_font().map_err(&err)?;
+    let (y0, y1) = range(groups.iter().flat_map(|g| g.1.iter().copied()));
+    let n = groups.len().max(1) as f64;
+    let root = BitMapBackend::new(path, (200 + 170 * groups.len() as u32, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT_FAMILY, 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(y_desc)
+        .label_style((FONT_FAMILY, 12))
+        .axis_desc_style((FONT_FAMILY, 13))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    let label = TextStyle::from((FONT_FAMILY, 13).into_font()).pos(Pos::new(HPos::Center, VPos::Bottom));
+    for (i, (name, values)) in groups.iter().enumerate() {
+        let x = i as f64;
+        chart
+            .draw_series(std::iter::once(Text::new(name.clone(), (x, y0), label.clone())))
+            .map_err(|e| err(e.to_string()))?;
+        let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+        if sorted.is_empty() {
+            continue;
+        }
+        sorted.sort_by(f64::total_cmp);
+        let [lo, q1, median, q3, hi] = [0.0, 0.25, 0.5, 0.75, 1.0].map(|q| quantile(&sorted, q));
+        let w = 0.25;
+        let style = READ.stroke_width(2);
+        chart
+            .draw_series([
+                Rectangle::new([(x - w, q1), (x + w, q3)], READ.mix(0.15).filled()),
+                Rectangle::new([(x - w, q1), (x + w, q3)], style),
+            ])
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series([
+                PathElement::new(vec![(x - w, median), (x + w, median)], DESIRED.stroke_width(3)),
+                PathElement::new(vec![(x, q3), (x, hi)], style),
+                PathElement::new(vec![(x, q1), (x, lo)], style),
+                PathElement::new(vec![(x - w / 2.0, hi), (x + w / 2.0, hi)], style),
+                PathElement::new(vec![(x - w / 2.0, lo), (x + w / 2.0, lo)], style),
+            ])
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(sorted.iter().map(|&v| Circle::new((x + w * 1.4, v), 3, BLACK.filled())))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+fn first_run<'a>(runs: &'a [Run], pick: impl Fn(&Run) -> bool) -> Option<&'a Run> {
+    runs.iter().filter(|r| pick(r)).min_by_key(|r| r.index)
+}
+
+fn sweep_figures(dir: &Path, sweep: &SweepResult, files: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+    let mut parameters: Vec<&str> = Vec::new();
+    for c in &sweep.conditions {
+        if !parameters.contains(&c.parameter) {
+            parameters.push(c.parameter);
+        }
+        if let Some(run) = first_run(&c.runs, |_| true) {
+            let path = dir.join(format!("{}-{}-{}.png", sweep.experiment, c.parameter, c.value));
+            time_series_plot(
+                &path,
+                &format!("{}: sponge, {} = {}, run {}", sweep.experiment, c.parameter, c.value, run.index),
+                run,
+            )?;
+            files.push(path);
+        }
+    }
+    for p in parameters {
+        let groups: Vec<(String, Vec<f64>)> = sweep
+            .conditions
+            .iter()
+            .filter(|c| c.parameter == p)
+            .map(|c| (format!("{p} = {}", c.value), c.summary.error_integral_ns.clone()))
+            .collect();
+        let path = dir.join(format!("{}-{p}-box.png", sweep.experiment));
+        box_plot(&path, &format!("{}: ∫|F − F*| dt per {p}", sweep.experiment), "∫|F − F*| dt (N·s)", &groups)?;
+        files.push(path);
+        if sweep.experiment == "mesh-sweep" {
+            let groups: Vec<(String, Vec<f64>)> = sweep
+                .conditions
+                .iter()
+                .filter(|c| c.parameter == p)
+                .map(|c| (c.value.clone(), c.force_roughness_n.clone()))
+                .collect();
+            let path = dir.join(format!("{}-{p}-roughness-box.png", sweep.experiment));
+            box_plot(&path, "mesh-sweep: RMS tick-to-tick ΔF", "RMS ΔF per tick (N)", &groups)?;
+            files.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// Draws every figure of the report into `dir`; returns their paths in report order.
+pub(crate) fn draw_all(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    for run in r.approach.iter().filter(|run| run.index == 0) {
+        let path = dir.join(format!("approach-{}.png", run.body.name()));
+        time_series_plot(&path, &format!("approach: {}", run.body.name()), run)?;
+        files.push(path);
+    }
+    let summary = r.sliding_summary();
+    for c in &summary.conditions {
+        if let Some(run) = first_run(&r.sliding, |x| x.body == c.body && x.controller == c.controller) {
+            let path = dir.join(format!("sliding-{}-{}.png", c.body.name(), c.controller.name()));
+            time_series_plot(
+                &path,
+                &format!("{} control at 2 N: {}, run {}", c.controller.name(), c.body.name(), run.index),
+                run,
+            )?;
+            files.push(path);
+        }
+    }
+    let groups: Vec<(String, Vec<f64>)> = summary
+        .conditions
+        .iter()
+        .map(|c| (format!("{} {}", c.body.name(), c.controller.name()), c.error_integral_ns.clone()))
+        .collect();
+    let path = dir.join("sliding-box.png");
+    box_plot(&path, "sliding at 2 N: ∫|F − F*| dt", "∫|F − F*| dt (N·s)", &groups)?;
+    files.push(path);
+    for run in r.sinusoid.iter().filter(|run| run.index == 0) {
+        let f = run.frequency_hz.unwrap_or(0.0);
+        let path = dir.join(format!("sinusoid-{}-{f}Hz.png", run.body.name()));
+        time_series_plot(&path, &format!("sinusoid {f} Hz: {}", run.body.name()), run)?;
+        files.push(path);
+    }
+    sweep_figures(dir, &r.stiffness, &mut files)?;
+    sweep_figures(dir, &r.mesh, &mut files)?;
+    Ok(files)
+}

@@ -1,0 +1,172 @@
+//! Runs every thesis experiment with one set of sizes.
+
+use super::ReportError;
+use crate::experiment::{
+    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
+    StiffnessSweepOptions, Summary, SweepResult, summarize,
+};
+use std::time::Instant;
+
+/// Sizes and settings of a reproduction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceOptions {
+    /// Runs per sliding and sweep condition (thesis: 10).
+    pub runs: usize,
+    /// Seconds per path segment of every sliding run (thesis: 6).
+    pub segment_s: f64,
+    /// Sinusoid frequencies (Hz).
+    pub frequencies_hz: Vec<f64>,
+    /// Periods per sinusoid run (each run lasts at least `sinusoid_min_s`).
+    pub sinusoid_cycles: f64,
+    /// Shortest sinusoid run after the approach (s).
+    pub sinusoid_min_s: f64,
+    /// Base seed of paths and sensor noise.
+    pub seed: u64,
+    /// Loop settings shared by all experiments.
+    pub control: LoopOptions,
+    /// Lattices of the mesh sweep.
+    pub mesh_counts: Vec<[usize; 3]>,
+}
+
+impl Default for ReproduceOptions {
+    fn default() -> Self {
+        Self {
+            runs: 10,
+            segment_s: 6.0,
+            frequencies_hz: vec![0.1, 0.5, 1.0, 5.0],
+            sinusoid_cycles: 3.0,
+            sinusoid_min_s: 4.0,
+            seed: 0,
+            control: LoopOptions::default(),
+            mesh_counts: MeshSweepOptions::default().counts,
+        }
+    }
+}
+
+impl ReproduceOptions {
+    /// Runs in total, for a progress bar.
+    pub fn total_runs(&self) -> usize {
+        let bodies = Body::ALL.len();
+        let sweep = StiffnessSweepOptions::default();
+        bodies
+            + bodies * 2 * self.runs
+            + bodies * self.frequencies_hz.len()
+            + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
+            + self.mesh_counts.len() * self.runs
+    }
+
+    fn sliding(&self) -> SlidingOptions {
+        SlidingOptions {
+            control: self.control.clone(),
+            segment_s: self.segment_s,
+            runs: self.runs,
+            seed: self.seed,
+            ..SlidingOptions::default()
+        }
+    }
+}
+
+/// Everything a reproduction ran.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The options it ran with.
+    pub options: ReproduceOptions,
+    /// §4.3.1 approach, one run per body.
+    pub approach: Vec<Run>,
+    /// Tests 1 and 2.1: Cartesian and joint sliding, every body.
+    pub sliding: Vec<Run>,
+    /// Test 2.2.
+    pub sinusoid: Vec<Run>,
+    /// Test 3.1.
+    pub stiffness: SweepResult,
+    /// Test 3.2.
+    pub mesh: SweepResult,
+    /// Wall time of the whole reproduction (s).
+    pub wall_s: f64,
+}
+
+impl Reproduction {
+    /// Summary of the approach runs.
+    pub fn approach_summary(&self) -> Summary {
+        summarize("approach", &self.approach)
+    }
+    /// Summary (with the Cartesian-vs-joint Wilcoxon tests) of the sliding runs.
+    pub fn sliding_summary(&self) -> Summary {
+        summarize("sliding", &self.sliding)
+    }
+    /// Summary of the sinusoid runs.
+    pub fn sinusoid_summary(&self) -> Summary {
+        summarize("sinusoid", &self.sinusoid)
+    }
+}
+
+/// Runs approach, joint and Cartesian sliding, sinusoid, stiffness sweep and mesh sweep,
+/// calling `progress` once per finished run.
+pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Result<Reproduction, ReportError> {
+    if options.runs == 0 {
+        return Err(ReportError::InvalidOption { field: "runs", reason: "must be at least 1".into() });
+    }
+    if !(options.segment_s.is_finite() && options.segment_s > 0.0) {
+        return Err(ReportError::InvalidOption {
+            field: "segment_s",
+            reason: format!("must be finite and > 0, got {}", options.segment_s),
+        });
+    }
+    let clock = Instant::now();
+    let approach_options =
+        ApproachOptions { control: options.control.clone(), seed: options.seed, ..ApproachOptions::default() };
+    let approach = experiment::approach(&Body::ALL, &approach_options, progress)?;
+    let sliding_options = options.sliding();
+    let sliding = experiment::sliding(
+        &Body::ALL,
+        &[Controller::ThesisCartesian, Controller::ThesisJoint],
+        &sliding_options,
+        progress,
+    )?;
+    let sinusoid_options = SinusoidOptions {
+        control: options.control.clone(),
+        frequencies_hz: options.frequencies_hz.clone(),
+        cycles: options.sinusoid_cycles,
+        min_duration_s: options.sinusoid_min_s,
+        seed: options.seed,
+        ..SinusoidOptions::default()
+    };
+    let sinusoid = experiment::sinusoid(&Body::ALL, &[Controller::ThesisCartesian], &sinusoid_options, progress)?;
+    let stiffness_options = StiffnessSweepOptions { sliding: sliding_options.clone(), ..Default::default() };
+    let stiffness = experiment::stiffness_sweep(&stiffness_options, progress)?;
+    let mesh_options = MeshSweepOptions { sliding: sliding_options, counts: options.mesh_counts.clone() };
+    let mesh = experiment::mesh_sweep(&mesh_options, progress)?;
+    Ok(Reproduction {
+        options: options.clone(),
+        approach,
+        sliding,
+        sinusoid,
+        stiffness,
+        mesh,
+        wall_s: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// The JSON written to `summary.json`: options, per-experiment summaries and every run's
+/// metadata and metrics (rows are in the figures, not here).
+pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
+    let o = &r.options;
+    serde_json::json!({
+        "options": {
+            "runs": o.runs,
+            "segment_s": o.segment_s,
+            "frequencies_hz": o.frequencies_hz,
+            "sinusoid_cycles": o.sinusoid_cycles,
+            "sinusoid_min_s": o.sinusoid_min_s,
+            "seed": o.seed,
+            "rate_hz": o.control.rate_hz,
+            "mesh_counts": o.mesh_counts,
+        },
+        "wall_s": r.wall_s,
+        "approach": { "summary": r.approach_summary(), "runs": r.approach },
+        "sliding": { "summary": r.sliding_summary(), "runs": r.sliding },
+        "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
+        "stiffness_sweep": r.stiffness,
+        "mesh_sweep": r.mesh,
+    })
+}

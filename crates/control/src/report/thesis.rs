@@ -1,0 +1,37 @@
+//! The thesis's reported numbers that the report sets beside ours (chapter 5, Appendix G).
+
+/// Mean |F − F*| (N) while sliding at 2 N, read off the thesis's Figures 5.4–5.8.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThesisSliding {
+    /// Body name.
+    pub body: &'static str,
+    /// Joint-space hybrid control (Test 1).
+    pub joint_n: f64,
+    /// Cartesian hybrid control (Test 2.1).
+    pub cartesian_n: f64,
+}
+
+/// Sliding at 2 N, per body.
+pub const THESIS_SLIDING: [ThesisSliding; 3] = [
+    ThesisSliding { body: "cylinder", joint_n: 0.099, cartesian_n: 0.029 },
+    ThesisSliding { body: "sponge", joint_n: 0.137, cartesian_n: 0.070 },
+    ThesisSliding { body: "cloth", joint_n: 0.207, cartesian_n: 0.106 },
+];
+
+/// Test 3.1 kLST: (value, thesis mean |F − F*| in N) per condition, Figure 5.9.
+pub const THESIS_KLST: [(f64, f64); 3] = [(0.008, 0.18), (0.08, 0.14), (0.8, 0.10)];
+
+/// Test 3.1 kMT: (value, thesis mean |F − F*| in N) per condition, Figure 5.10.
+pub const THESIS_KMT: [(f64, f64); 3] = [(0.0005, 0.16), (0.005, 0.09), (0.05, 0.05)];
+
+/// Table G.2: (a, b, p) of the paired Wilcoxon tests between kLST values.
+pub const THESIS_KLST_P: [(f64, f64, f64); 3] = [(0.008, 0.08, 0.0039), (0.08, 0.8, 0.0840), (0.008, 0.8, 0.0098)];
+
+/// Table G.3: (a, b, p) of the paired Wilcoxon tests between kMT values.
+pub const THESIS_KMT_P: [(f64, f64, f64); 3] = [(0.0005, 0.005, 0.0137), (0.005, 0.05, 0.0020), (0.0005, 0.05, 0.0039)];
+
+/// Test 2.2, in words: the thesis's mean error at the lowest and highest frequency.
+pub const THESIS_SINUSOID: [(f64, &str); 2] = [(0.1, "< 0.1 N"), (5.0, "0.2–0.3 N")];
+
+/// Test 3.2, in words.
+pub const THESIS_MESH: &str = "refined mesh: |F − F*| < 0.25 N, no Z jumps except at start and direction changes";

@@ -1,0 +1,146 @@
+//! The reproduction report: a tiny reproduce writes report.md with its tables and PNGs that
+//! decode; the smoothness metric; the stiffness trend (measured and printed).
+
+use control::experiment::{Body, Controller, Row, Run, Safety, SlidingOptions, StiffnessSweepOptions, force_roughness};
+use control::report::{ReproduceOptions, reproduce, write_report};
+use std::path::{Path, PathBuf};
+
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Width and height from the IHDR chunk, which the PNG format puts right after the signature.
+fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
+    if bytes.len() < 24 || bytes[..8] != PNG_SIGNATURE || &bytes[12..16] != b"IHDR" {
+        return None;
+    }
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    Some((be(16), be(20)))
+}
+
+fn tiny() -> ReproduceOptions {
+    ReproduceOptions {
+        runs: 1,
+        segment_s: 0.25,
+        frequencies_hz: vec![5.0],
+        sinusoid_cycles: 2.0,
+        sinusoid_min_s: 0.4,
+        mesh_counts: vec![[3, 3, 2], [5, 5, 3]],
+        ..ReproduceOptions::default()
+    }
+}
+
+#[test]
+fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
+    let options = tiny();
+    let count = std::sync::atomic::AtomicUsize::new(0);
+    let r = reproduce(&options, &|| {
+        count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    })
+    .expect("tiny reproduce runs");
+    assert_eq!(count.into_inner(), options.total_runs(), "one progress tick per run");
+    let dir = out_dir("tiny-reproduce");
+    let files = write_report(&dir, &r).expect("report writes");
+    let md = std::fs::read_to_string(&files.report).expect("report.md readable");
+    for heading in [
+        "## Tests 1 and 2.1: sliding at 2 N",
+        "## Test 2.2: sinusoidal target",
+        "## §4.3.1: approach",
+        "## Test 3.1: sponge stiffness",
+        "## Test 3.2: sponge lattice resolution",
+        "## Figures",
+    ] {
+        assert!(md.contains(heading), "report.md lacks '{heading}'");
+    }
+    // The thesis's numbers stand beside ours: Cartesian sponge, kLST 0.8, Table G.3 p.
+    for thesis_number in ["| sponge |", "0.070", "| 0.8 |", "0.10", "0.0020", "| 3x3x2 |", "| 5x5x3 |"] {
+        assert!(md.contains(thesis_number), "report.md lacks '{thesis_number}'");
+    }
+    // One time-series figure per approach body, sliding condition, sinusoid run and sweep
+    // condition, plus box plots: sliding 1, kLST + kMT 2, mesh error + roughness 2.
+    let expected = 3 + 6 + 1 + 3 + 6 + 2 + 2 + 2;
+    assert_eq!(files.figures.len(), expected, "figures: {:?}", files.figures);
+    for f in &files.figures {
+        let bytes = std::fs::read(f).expect("figure readable");
+        let (w, h) = png_size(&bytes).unwrap_or_else(|| panic!("{} is not a PNG", f.display()));
+        assert!(w > 0 && h > 0, "{} is empty", f.display());
+        let name = f.strip_prefix(&dir).expect("figure inside the folder").to_string_lossy().replace('\\', "/");
+        assert!(md.contains(&format!("]({name})")), "report.md does not link {name}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&files.summary).expect("summary readable")).expect("JSON");
+    assert_eq!(json["stiffness_sweep"]["conditions"].as_array().map(Vec::len), Some(6));
+    assert_eq!(json["mesh_sweep"]["conditions"].as_array().map(Vec::len), Some(2));
+}
+
+fn run_with_forces(forces: &[f64]) -> Run {
+    let rows = forces
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| Row {
+            t: i as f64 * 0.01,
+            f_read: f,
+            f_target: 2.0,
+            error: 2.0 - f,
+            x_des: 0.0,
+            y_des: 0.0,
+            z_des: 0.0,
+            x_read: 0.0,
+            y_read: 0.0,
+            z_read: 0.0,
+            q1: 0.0,
+            q2: 0.0,
+            q3: 0.0,
+        })
+        .collect();
+    Run {
+        experiment: "test",
+        body: Body::Sponge,
+        controller: Controller::ThesisCartesian,
+        index: 0,
+        seed: 0,
+        variation: String::new(),
+        frequency_hz: None,
+        rows,
+        approach_reached_s: Some(0.02),
+        metrics: None,
+        response: None,
+        safety: Safety::default(),
+        aborted: None,
+        wall_s: 0.0,
+    }
+}
+
+#[test]
+fn force_roughness_is_rms_of_tick_differences_after_the_approach() {
+    // The first two rows (t < 0.02 s) precede the approach and must not count.
+    let constant = run_with_forces(&[0.0, 5.0, 2.0, 2.0, 2.0, 2.0]);
+    assert_eq!(force_roughness(&constant), Some(0.0));
+    // Alternating 2 ± 0.1: every difference is ±0.2, so the RMS is 0.2 (to round-off).
+    let alternating = run_with_forces(&[0.0, 9.0, 2.1, 1.9, 2.1, 1.9, 2.1]);
+    let r = force_roughness(&alternating).expect("enough rows");
+    assert!((r - 0.2).abs() < 1e-12, "{r}");
+    assert_eq!(force_roughness(&run_with_forces(&[0.0, 0.0, 2.0])), None, "one row after the approach");
+}
+
+/// Thesis Fig. 5.9: stiffer kLST tracks better. Short runs are noisy, so this prints the
+/// measured means and checks only that every condition ran to completion.
+#[test]
+fn stiffness_trend_is_measured() {
+    let options = StiffnessSweepOptions {
+        sliding: SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() },
+        k_lst: vec![0.008, 0.8],
+        // The thesis sponge's own kMT: one condition, only to keep the sweep's kMT part short.
+        k_mt: vec![0.0001],
+    };
+    let r = control::experiment::stiffness_sweep(&options, &|| {}).expect("sweep runs");
+    for c in &r.conditions {
+        println!("{} = {}: mean |e| {:?} N", c.parameter, c.value, c.summary.mean_abs_error_n);
+        assert_eq!(c.summary.aborted, 0, "{} = {} aborted", c.parameter, c.value);
+        assert!(c.summary.mean_abs_error_n.is_some(), "{} = {} has no metrics", c.parameter, c.value);
+    }
+}
