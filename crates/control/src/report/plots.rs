@@ -129,7 +129,9 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 pub fn box_plot(path: &Path, title: &str, y_desc: &str, groups: &[(String, Vec<f64>)]) -> Result<(), ReportError> {
     let err = plot_error(path);
     register_font().map_err(&err)?;
-    let (y0, y1) = range(groups.iter().flat_map(|g| g.1.iter().copied()));
+    let (lo, y1) = range(groups.iter().flat_map(|g| g.1.iter().copied()));
+    // Room below the lowest box for the condition names.
+    let y0 = lo - 0.08 * (y1 - lo);
     let n = groups.len().max(1) as f64;
     let root = BitMapBackend::new(path, (200 + 170 * groups.len() as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -185,7 +187,7 @@ pub fn box_plot(path: &Path, title: &str, y_desc: &str, groups: &[(String, Vec<f
     root.present().map_err(|e| err(e.to_string()))
 }
 
-fn first_run<'a>(runs: &'a [Run], pick: impl Fn(&Run) -> bool) -> Option<&'a Run> {
+fn first_run(runs: &[Run], pick: impl Fn(&Run) -> bool) -> Option<&Run> {
     runs.iter().filter(|r| pick(r)).min_by_key(|r| r.index)
 }
 
