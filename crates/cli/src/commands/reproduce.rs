@@ -3,15 +3,9 @@
 
 use crate::error::CliError;
 use control::experiment::ExperimentError;
-use control::report::{ReportError, ReproduceOptions, reproduce, write_report};
+use control::report::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, ReportError, ReproduceOptions, reproduce, write_report};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-
-/// Default runs per condition: sized so that the whole reproduction finishes in well under
-/// 10 minutes on a 2-core machine in a release build (see the report header for the measure).
-pub const DEFAULT_RUNS: usize = 5;
-/// Default seconds per path segment (thesis: 6), sized as [`DEFAULT_RUNS`].
-pub const DEFAULT_SEGMENT_S: f64 = 3.0;
 
 /// Arguments of `probesim reproduce`.
 #[derive(clap::Args)]
@@ -25,7 +19,8 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "reproduction")]
     out: PathBuf,
-    /// Runs per sliding and sweep condition (thesis: 10).
+    /// Runs per sliding and sweep condition (thesis: 10; the default is sized to finish in
+    /// ≤ 10 minutes on 2 cores).
     #[arg(long, default_value_t = DEFAULT_RUNS)]
     runs: usize,
     /// Seconds per path segment (thesis: 6).

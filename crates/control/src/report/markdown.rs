@@ -1,6 +1,7 @@
 //! `report.md`: our numbers beside the thesis's, one table per experiment.
 
 use super::Reproduction;
+use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING};
 use super::thesis::{
     THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_SINUSOID, THESIS_SLIDING,
 };
@@ -45,6 +46,11 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         "Sizes: {} runs per sliding/sweep condition (thesis: 10), {} s per path segment (thesis: 6), \
          sinusoid {:?} Hz for max({} periods, {} s), control at {} Hz, seed {}. Wall time {:.1} s.\n",
         o.runs, o.segment_s, o.frequencies_hz, o.sinusoid_cycles, o.sinusoid_min_s, o.control.rate_hz, o.seed, r.wall_s
+    );
+    let _ = writeln!(
+        s,
+        "Defaults of `probesim reproduce`: {DEFAULT_RUNS} runs, {DEFAULT_SEGMENT_S} s per segment, sized to finish \
+         in ≤ 10 min on a 2-core machine in a release build ({DEFAULT_TIMING}).\n"
     );
     let _ = writeln!(
         s,

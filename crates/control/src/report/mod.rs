@@ -15,7 +15,7 @@ mod thesis;
 
 pub use markdown::render_markdown;
 pub use plots::{FONT_FAMILY, box_plot, time_series_plot};
-pub use run_all::{ReproduceOptions, Reproduction, reproduce};
+pub use run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING, ReproduceOptions, Reproduction, reproduce};
 pub use thesis::{THESIS_KLST, THESIS_KMT, THESIS_SLIDING, ThesisSliding};
 
 use crate::experiment::ExperimentError;

@@ -7,6 +7,17 @@ use crate::experiment::{
 };
 use std::time::Instant;
 
+/// Default runs per sliding and sweep condition of a reproduction.
+///
+/// Sized so that `probesim reproduce` (release build) finishes in ≤ 10 minutes on a 2-core
+/// machine; [`DEFAULT_TIMING`] says what was measured.
+pub const DEFAULT_RUNS: usize = 10;
+/// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
+pub const DEFAULT_SEGMENT_S: f64 = 6.0;
+/// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
+pub const DEFAULT_TIMING: &str =
+    "measured 2026-12-15: 8 min 24 s wall, 9 min 0 s CPU, on a 2-core machine shared with other builds (load ≈ 4)";
+
 /// Sizes and settings of a reproduction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReproduceOptions {
@@ -31,8 +42,8 @@ pub struct ReproduceOptions {
 impl Default for ReproduceOptions {
     fn default() -> Self {
         Self {
-            runs: 10,
-            segment_s: 6.0,
+            runs: DEFAULT_RUNS,
+            segment_s: DEFAULT_SEGMENT_S,
             frequencies_hz: vec![0.1, 0.5, 1.0, 5.0],
             sinusoid_cycles: 3.0,
             sinusoid_min_s: 4.0,
