@@ -272,21 +272,8 @@ impl SceneBuild {
         }
         let nodes = placed.vertices.len();
         let cfg = &soft.config;
-        for fixed in &cfg.fixed_nodes {
-            if fixed.index >= nodes {
-                return Err(SceneError {
-                    kind: SceneErrorKind::Mesh,
-                    location: Some(fixed.location.clone()),
-                    key_path: Some(fixed.key_path.clone()),
-                    message: format!(
-                        "fixed node {} is out of range: {} has {nodes} vertices after duplicate removal (valid 0..={})",
-                        fixed.index,
-                        mesh_ref.path.display(),
-                        nodes.saturating_sub(1)
-                    ),
-                });
-            }
-        }
+        let what = format!("{} has {nodes} vertices after duplicate removal", mesh_ref.path.display());
+        check_fixed_nodes(cfg, nodes, &what)?;
         let config_path = format!("{}.config", soft.block);
         if cfg.clusters > 0 {
             let message = format!("`clusters: {}` is not simulated (node contacts are used)", cfg.clusters);
@@ -331,16 +318,7 @@ impl SceneBuild {
             *p = pose.transform_point(*p);
         }
         let nodes = desc.nodes.len();
-        for fixed in &cfg.fixed_nodes {
-            if fixed.index >= nodes {
-                return Err(SceneError {
-                    kind: SceneErrorKind::Mesh,
-                    location: Some(fixed.location.clone()),
-                    key_path: Some(fixed.key_path.clone()),
-                    message: format!("fixed node {} is out of range: the lattice has {nodes} nodes", fixed.index),
-                });
-            }
-        }
+        check_fixed_nodes(cfg, nodes, &format!("the lattice has {nodes} nodes"))?;
         let fixed: Vec<usize> = cfg.fixed_nodes.iter().map(|n| n.index).collect();
         Ok(desc.fix_nodes(&fixed).margin(soft.collision_margin))
     }
@@ -695,6 +673,23 @@ fn bullet_inertia(shape: &Shape, pose: &Pose, mass: f64) -> Option<Vector> {
 /// Bullet's per-second damping fraction d as a rapier damping coefficient (see the module docs).
 fn bullet_damping(d: f64) -> f64 {
     -(1.0 - d.clamp(0.0, 1.0 - 1e-6)).ln()
+}
+
+/// Every `fixed nodes` index must name one of the `nodes` nodes; `what` says what was counted.
+fn check_fixed_nodes(cfg: &SoftBodyConfig, nodes: usize, what: &str) -> Result<(), SceneError> {
+    match cfg.fixed_nodes.iter().find(|f| f.index >= nodes) {
+        Some(fixed) => Err(SceneError {
+            kind: SceneErrorKind::Mesh,
+            location: Some(fixed.location.clone()),
+            key_path: Some(fixed.key_path.clone()),
+            message: format!(
+                "fixed node {} is out of range: {what} (valid 0..={})",
+                fixed.index,
+                nodes.saturating_sub(1)
+            ),
+        }),
+        None => Ok(()),
+    }
 }
 
 fn material(c: &SoftBodyConfig) -> SoftMaterial {
