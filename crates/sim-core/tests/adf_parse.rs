@@ -1,6 +1,9 @@
 //! ADF parser: the ten real thesis files, a corpus of bad inputs with expected error kinds and
 //! locations, launch-wide checks, and a mutation property test.
 
+mod common;
+
+use common::{OBJECT_FILES, PSM_FILES, object, psm, world};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
@@ -11,34 +14,8 @@ use sim_core::scene::{
     parse_adf_file, parse_adf_str, parse_launch, validate_launch,
 };
 
-fn descriptions() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/ambf-reference/thesis/descriptions")
-}
-
 fn corpus_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/adf_corpus")
-}
-
-const PSM_FILES: [&str; 5] = [
-    "PSM_cyl.yaml",
-    "PSM_sponge_default.yaml",
-    "PSM_sponge_moreV.yaml",
-    "PSM_sponge_soft.yaml",
-    "PSM_cloth_default.yaml",
-];
-const OBJECT_FILES: [&str; 5] =
-    ["cyl.yaml", "sponge_default.yaml", "sponge_moreV.yaml", "sponge_soft.yaml", "cloth_default.yaml"];
-
-fn psm(name: &str) -> PathBuf {
-    descriptions().join("multi-bodies/PSM_CONFIGS_EXP").join(name)
-}
-
-fn object(name: &str) -> PathBuf {
-    descriptions().join("multi-bodies/BODIES_EXPERIMENTS").join(name)
-}
-
-fn world() -> PathBuf {
-    descriptions().join("world/world.yaml")
 }
 
 fn all_reference_files() -> Vec<PathBuf> {

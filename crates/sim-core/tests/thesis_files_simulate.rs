@@ -2,34 +2,15 @@
 //! and builds, and simulates as described: each PSM holds its described pose, the cylinder stays
 //! put, the cloth settles on its pins. Files are read in place from the shared AMBF reference.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{OBJECT_FILES, PSM_FILES, descriptions, object, psm};
+use std::path::PathBuf;
 
 use sim_core::math::Vector;
 use sim_core::model::{BodyId, JointId, SoftBodyId};
 use sim_core::scene::{build_model, parse_launch};
 use sim_core::{Model, State, step};
-
-fn descriptions() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/ambf-reference/thesis/descriptions")
-}
-
-fn psm(name: &str) -> PathBuf {
-    descriptions().join("multi-bodies/PSM_CONFIGS_EXP").join(name)
-}
-
-fn object(name: &str) -> PathBuf {
-    descriptions().join("multi-bodies/BODIES_EXPERIMENTS").join(name)
-}
-
-const PSM_FILES: [&str; 5] = [
-    "PSM_cyl.yaml",
-    "PSM_sponge_default.yaml",
-    "PSM_sponge_moreV.yaml",
-    "PSM_sponge_soft.yaml",
-    "PSM_cloth_default.yaml",
-];
-const OBJECT_FILES: [&str; 5] =
-    ["cyl.yaml", "sponge_default.yaml", "sponge_moreV.yaml", "sponge_soft.yaml", "cloth_default.yaml"];
 
 fn simulate(model: &Model, state: &mut State, seconds: f64, mut each: impl FnMut(f64, &State)) {
     let steps = (seconds / model.dt()).round() as usize;
