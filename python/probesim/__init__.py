@@ -1,0 +1,44 @@
+"""probesim: a deterministic simulator of a da Vinci PSM probing rigid and soft tissue.
+
+The compiled extension ``probesim._probesim`` does the work; this package re-exports it with
+an AMBF-client-style API::
+
+    import probesim
+    world = probesim.World.from_adf(["PSM_cyl.yaml", "cyl.yaml"])
+    tip = world.get_obj_handle("psm/maininsertionlink")
+    world.step(100)
+    print(world.time, tip.get_pos())
+
+Submodules: :mod:`probesim.psm` (kinematics), :mod:`probesim.experiments` (thesis experiments).
+"""
+
+from probesim import experiments, psm
+from probesim._probesim import (
+    InvalidArgument,
+    InvalidHandle,
+    KinematicsError,
+    ObjHandle,
+    ProbesimError,
+    RecordingError,
+    SceneError,
+    SimulationDiverged,
+    SoftBodyHandle,
+    World,
+    __version__,
+)
+
+__all__ = [
+    "InvalidArgument",
+    "InvalidHandle",
+    "KinematicsError",
+    "ObjHandle",
+    "ProbesimError",
+    "RecordingError",
+    "SceneError",
+    "SimulationDiverged",
+    "SoftBodyHandle",
+    "World",
+    "__version__",
+    "experiments",
+    "psm",
+]

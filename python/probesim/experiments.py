@@ -1,0 +1,51 @@
+"""The thesis experiments of ``probesim experiment NAME``, in memory.
+
+:func:`run` takes the CLI's options and returns what the CLI writes: ``result["summary"]`` is
+``summary.json``'s ``summary`` object (for the two sweeps, the whole sweep result), and
+``result["runs"]`` holds one record per run (``summary.json``'s ``runs`` entries) with its
+per-tick columns under ``"columns"`` (numpy arrays named like the CSV header), so that
+``pandas.DataFrame(result["runs"][0]["columns"])`` is the run's CSV.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, List, Optional
+
+from probesim import _probesim
+
+__all__ = ["NAMES", "run"]
+
+#: Experiment names, as on the command line.
+NAMES = ("approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep")
+
+_OPTIONS = ("segment_s", "rate_hz", "noise_std", "latency_steps")
+
+
+def run(
+    name: str,
+    body: Optional[str] = None,
+    controller: str = "thesis",
+    seed: int = 0,
+    runs: Optional[int] = None,
+    **options: Any,
+) -> Dict[str, Any]:
+    """Runs experiment ``name`` (GIL released while it runs) and returns its summary and runs.
+
+    ``body``: "cylinder", "sponge", "cloth" or None for all three; ``controller``: "thesis" or
+    "adaptive"; ``runs``: per condition (default 10 for joint/cartesian, else 1). ``options``:
+    ``segment_s`` (6.0), ``rate_hz`` (100.0), ``noise_std`` (0.0 N), ``latency_steps`` (0),
+    as the CLI's ``--segment-s`` etc. Unknown options raise :class:`probesim.InvalidArgument`.
+    """
+    unknown = sorted(set(options) - set(_OPTIONS))
+    if unknown:
+        raise _probesim.InvalidArgument(
+            f"unknown experiment option(s) {unknown}; accepted: {list(_OPTIONS)}"
+        )
+    summary_json, runs_json, columns = _probesim.run_experiment(
+        name, body=body, controller=controller, seed=seed, runs=runs, **options
+    )
+    records: List[Dict[str, Any]] = json.loads(runs_json)
+    for record, cols in zip(records, columns):
+        record["columns"] = cols
+    return {"summary": json.loads(summary_json), "runs": records}

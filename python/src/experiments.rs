@@ -1,0 +1,180 @@
+//! `probesim.experiments.run`: the thesis experiments of `probesim experiment NAME`, run by the
+//! same `control::experiment` functions, returned in memory instead of written to files.
+//!
+//! The body / controller selection below mirrors the CLI's (crates/cli/src/commands/experiment.rs):
+//! it is the only logic not in the control crate, a dozen lines of argument mapping.
+
+use control::experiment::{
+    self, ApproachOptions, Body, CSV_HEADER, Controller, ExperimentError, LoopOptions, MeshSweepOptions, Run,
+    SinusoidOptions, SlidingOptions, StiffnessSweepOptions, summarize,
+};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{ProbesimError, guard, invalid_argument};
+
+const NAMES: [&str; 6] = ["approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep"];
+
+fn bodies(py: Python<'_>, body: Option<&str>) -> PyResult<Vec<Body>> {
+    match body {
+        None => Ok(Body::ALL.to_vec()),
+        Some(name) => Body::ALL.iter().copied().find(|b| b.name() == name).map(|b| vec![b]).ok_or_else(|| {
+            invalid_argument(py, format!("body must be one of cylinder, sponge, cloth (or None for all), got '{name}'"))
+        }),
+    }
+}
+
+fn controllers(py: Python<'_>, name: &str, family: &str) -> PyResult<Vec<Controller>> {
+    let adaptive = match family {
+        "thesis" => false,
+        "adaptive" => true,
+        other => return Err(invalid_argument(py, format!("controller must be 'thesis' or 'adaptive', got '{other}'"))),
+    };
+    Ok(match (name, adaptive) {
+        ("joint", _) => vec![Controller::ThesisJoint],
+        ("cartesian", false) => vec![Controller::ThesisCartesian, Controller::ThesisJoint],
+        ("cartesian", true) => vec![Controller::Adaptive, Controller::ThesisCartesian],
+        (_, false) => vec![Controller::ThesisCartesian],
+        (_, true) => vec![Controller::Adaptive],
+    })
+}
+
+fn experiment_error(py: Python<'_>, e: ExperimentError) -> PyErr {
+    match e {
+        ExperimentError::InvalidOption { .. } => invalid_argument(py, e.to_string()),
+        ExperimentError::Sim(ref s @ sim_core::SimError::Diverged { .. }) => crate::errors::sim_error(py, s),
+        ExperimentError::Kinematics(_) => crate::errors::KinematicsError::new_err(e.to_string()),
+        other => ProbesimError::new_err(other.to_string()),
+    }
+}
+
+/// JSON text of a serializable result; a failure (non-string map keys, impossible here) is a
+/// control error.
+fn json(value: &impl serde::Serialize) -> Result<String, ExperimentError> {
+    serde_json::to_string(value).map_err(|e| ExperimentError::Control(format!("serializing the result: {e}")))
+}
+
+/// What the Rust side hands back: the summary (JSON text, as in summary.json) and the runs.
+enum Outcome {
+    Runs { summary: String, runs: Vec<Run>, runs_json: String },
+    Sweep { summary: String, runs: Vec<Run>, runs_json: String },
+}
+
+/// The per-tick rows of a run as numpy columns named like the CSV header.
+fn columns<'py>(py: Python<'py>, run: &Run) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    let pick: [fn(&experiment::Row) -> f64; 13] = [
+        |r| r.t,
+        |r| r.f_read,
+        |r| r.f_target,
+        |r| r.error,
+        |r| r.x_des,
+        |r| r.y_des,
+        |r| r.z_des,
+        |r| r.x_read,
+        |r| r.y_read,
+        |r| r.z_read,
+        |r| r.q1,
+        |r| r.q2,
+        |r| r.q3,
+    ];
+    for (name, f) in CSV_HEADER.iter().zip(pick) {
+        let values: Vec<f64> = run.rows.iter().map(f).collect();
+        let array = PyArray1::from_vec(py, values);
+        array.readwrite().make_nonwriteable();
+        dict.set_item(*name, array)?;
+    }
+    Ok(dict)
+}
+
+/// Runs experiment `name` (GIL released); returns `(summary_json, runs_json, columns)`:
+/// the summary exactly as `summary.json`'s `summary` (sweeps: the whole sweep result), each
+/// run's record, and each run's per-tick columns.
+#[pyfunction]
+#[pyo3(signature = (name, body = None, controller = "thesis", seed = 0, runs = None, segment_s = 6.0,
+    rate_hz = 100.0, noise_std = 0.0, latency_steps = 0))]
+#[allow(clippy::too_many_arguments)] // mirrors the CLI's options one to one
+pub fn run_experiment<'py>(
+    py: Python<'py>,
+    name: &str,
+    body: Option<&str>,
+    controller: &str,
+    seed: u64,
+    runs: Option<usize>,
+    segment_s: f64,
+    rate_hz: f64,
+    noise_std: f64,
+    latency_steps: usize,
+) -> PyResult<(String, String, Vec<Bound<'py, PyDict>>)> {
+    guard("experiments.run", || {
+        if !NAMES.contains(&name) {
+            return Err(invalid_argument(py, format!("unknown experiment '{name}' (choose one of {NAMES:?})")));
+        }
+        if !(segment_s.is_finite() && segment_s > 0.0 && segment_s <= 3600.0) {
+            return Err(invalid_argument(py, format!("segment_s must be in (0, 3600] s, got {segment_s}")));
+        }
+        if !(noise_std.is_finite() && noise_std >= 0.0) {
+            return Err(invalid_argument(py, format!("noise_std must be finite and >= 0, got {noise_std}")));
+        }
+        let default_runs = if matches!(name, "approach" | "sinusoid") { 1 } else { 10 };
+        let runs = runs.unwrap_or(default_runs);
+        if runs == 0 || runs > 10_000 {
+            return Err(invalid_argument(py, format!("runs must be in 1..=10000, got {runs}")));
+        }
+        let bodies = bodies(py, body)?;
+        let controllers = controllers(py, name, controller)?;
+        let mut control = LoopOptions { rate_hz, ..LoopOptions::default() };
+        control.sensor.noise_std = noise_std;
+        control.sensor.latency_steps = latency_steps;
+        control.sensor.seed = seed;
+        let name_owned = name.to_string();
+        let outcome = py.detach(move || -> Result<Outcome, ExperimentError> {
+            let sliding = SlidingOptions { control: control.clone(), runs, seed, segment_s, ..Default::default() };
+            let none = || {};
+            match name_owned.as_str() {
+                "stiffness-sweep" | "mesh-sweep" => {
+                    let sweep = if name_owned == "stiffness-sweep" {
+                        experiment::stiffness_sweep(&StiffnessSweepOptions { sliding, ..Default::default() }, &none)?
+                    } else {
+                        experiment::mesh_sweep(&MeshSweepOptions { sliding, ..Default::default() }, &none)?
+                    };
+                    let all: Vec<Run> = sweep.conditions.iter().flat_map(|c| c.runs.iter().cloned()).collect();
+                    Ok(Outcome::Sweep { summary: json(&sweep)?, runs_json: json(&all)?, runs: all })
+                }
+                other => {
+                    let results = match other {
+                        "approach" => experiment::approach(
+                            &bodies,
+                            &ApproachOptions { control, runs, seed, ..Default::default() },
+                            &none,
+                        )?,
+                        "sinusoid" => experiment::sinusoid(
+                            &bodies,
+                            &controllers,
+                            &SinusoidOptions { control, runs, seed, ..Default::default() },
+                            &none,
+                        )?,
+                        _ => experiment::sliding(&bodies, &controllers, &sliding, &none)?,
+                    };
+                    let summary = json(&summarize(other, &results))?;
+                    Ok(Outcome::Runs { summary, runs_json: json(&results)?, runs: results })
+                }
+            }
+        });
+        let outcome = outcome.map_err(|e| experiment_error(py, e))?;
+        let (summary, runs, runs_json) = match outcome {
+            Outcome::Runs { summary, runs, runs_json } | Outcome::Sweep { summary, runs, runs_json } => {
+                (summary, runs, runs_json)
+            }
+        };
+        let cols = runs.iter().map(|r| columns(py, r)).collect::<PyResult<Vec<_>>>()?;
+        Ok((summary, runs_json, cols))
+    })
+}
+
+/// Registers the experiment entry point.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run_experiment, m)?)?;
+    Ok(())
+}

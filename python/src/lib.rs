@@ -1,0 +1,30 @@
+//! `probesim._probesim`: the compiled half of the `probesim` Python package.
+//!
+//! Thin wrappers over the Rust crates; the pure-Python package `probesim` re-exports them.
+//! Every entry point that can fail runs under [`errors::guard`], so no Rust panic reaches Python.
+
+mod convert;
+mod env;
+mod errors;
+mod experiments;
+mod handle;
+mod kinematics;
+mod names;
+mod recording;
+mod world;
+
+use pyo3::prelude::*;
+
+/// The extension module.
+#[pymodule]
+fn _probesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<world::World>()?;
+    m.add_class::<handle::ObjHandle>()?;
+    m.add_class::<handle::SoftBodyHandle>()?;
+    kinematics::register(m)?;
+    experiments::register(m)?;
+    env::register(m)?;
+    Ok(())
+}

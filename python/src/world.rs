@@ -1,0 +1,270 @@
+//! `probesim.World`: one immutable model (shared) and the state that evolves on it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use pyo3::prelude::*;
+use sim_core::scene::{SceneBuild, parse_launch};
+use sim_core::{Model, State};
+
+use crate::errors::{guard, invalid_argument, invalid_handle, scene_error, sim_error};
+use crate::handle::{ObjHandle, SoftBodyHandle};
+use crate::names::NameIndex;
+use crate::recording::Recording;
+
+/// The timestep of AMBF's physics loop and of every ADF motor-impulse conversion (s).
+const DEFAULT_DT: f64 = 0.001;
+
+/// A simulated world loaded from AMBF description files.
+///
+/// The model is immutable and shared; the world owns its state. `step` releases the GIL.
+#[pyclass(module = "probesim._probesim")]
+pub struct World {
+    pub(crate) model: Arc<Model>,
+    pub(crate) names: Arc<NameIndex>,
+    pub(crate) state: State,
+    files: Vec<PathBuf>,
+    seed: u64,
+    recording: Option<Recording>,
+    /// The probe PSM's base frame and tip body, for worlds built by `thesis_scene`.
+    probe: Option<(sim_core::math::Pose, sim_core::model::BodyId)>,
+    /// The built-in scene's name (`thesis:<body>`), empty for ADF worlds.
+    scene: String,
+}
+
+/// One path or a list of paths, as `probesim run FILE...` takes them.
+fn paths(arg: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
+    if let Ok(one) = arg.extract::<PathBuf>() {
+        return Ok(vec![one]);
+    }
+    let many: Vec<PathBuf> = arg.extract().map_err(|_| {
+        invalid_argument(arg.py(), "path_or_paths must be a path or a list of paths".to_string())
+    })?;
+    if many.is_empty() {
+        return Err(invalid_argument(arg.py(), "path_or_paths is an empty list".into()));
+    }
+    Ok(many)
+}
+
+impl World {
+    /// Loads `files` (ADF descriptions or launch files) with timestep `dt`.
+    fn load(py: Python<'_>, files: Vec<PathBuf>, dt: f64, seed: u64) -> PyResult<Self> {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
+            return Err(invalid_argument(py, format!("dt must be in (0, 0.1] s, got {dt}")));
+        }
+        let loaded = py.detach(|| -> Result<_, sim_core::scene::SceneError> {
+            let parsed = parse_launch(&files)?;
+            let mut build = SceneBuild::new(&parsed)?;
+            build.builder_mut().solver_mut().dt = dt;
+            let (mut model, _info) = build.finish()?;
+            // The scene build turns Bullet's per-step `max motor impulse` into a force cap at
+            // the builder's 1 ms step; at another dt the same impulse per step is a different force.
+            let rescale = DEFAULT_DT / dt;
+            for joint in &mut model.joints {
+                if let Some(motor) = &mut joint.motor {
+                    motor.max_force *= rescale;
+                }
+            }
+            Ok((model, parsed))
+        });
+        let (model, parsed) = loaded.map_err(|e| scene_error(py, &e))?;
+        let names = NameIndex::new(&model, &parsed);
+        let state = State::new(&model);
+        Ok(World {
+            model: Arc::new(model),
+            names: Arc::new(names),
+            state,
+            files,
+            seed,
+            recording: None,
+            probe: None,
+            scene: String::new(),
+        })
+    }
+}
+
+#[pymethods]
+impl World {
+    /// Loads one ADF file, a launch file, or a list of them into one world.
+    #[staticmethod]
+    #[pyo3(signature = (path_or_paths, dt = 0.001, seed = 0))]
+    fn from_adf(py: Python<'_>, path_or_paths: &Bound<'_, PyAny>, dt: f64, seed: u64) -> PyResult<Self> {
+        guard("World.from_adf", || {
+            let files = paths(path_or_paths)?;
+            World::load(py, files, dt, seed)
+        })
+    }
+
+    /// The thesis experiments' scene for `body` ("cylinder", "sponge", "cloth"): a probe PSM
+    /// (named `psm`, joints yaw, pitch, insertion below `psm/rcm`... see `get_obj_names()`)
+    /// with its tip `enable feedback` sensor, its tip straight below the remote centre of
+    /// motion and `gap` above the surface, insertion compliant as in the experiments.
+    #[staticmethod]
+    #[pyo3(signature = (body = "sponge", seed = 0))]
+    fn thesis_scene(py: Python<'_>, body: &str, seed: u64) -> PyResult<Self> {
+        guard("World.thesis_scene", || {
+            use control::experiment::{ArmSetup, Body, LoopOptions, build_scene, compliant_insertion_gains};
+            let which = Body::parse(body).ok_or_else(|| {
+                invalid_argument(py, format!("body must be one of cylinder, sponge, cloth, got '{body}'"))
+            })?;
+            let defaults = LoopOptions::default();
+            let setup = ArmSetup {
+                start_xy: None,
+                start_angles: [0.0, 0.0],
+                gap: defaults.gap,
+                gains: compliant_insertion_gains(defaults.insertion_stiffness),
+            };
+            let scene = py
+                .detach(|| build_scene(which, &setup, defaults.sensor))
+                .map_err(|e| crate::errors::ProbesimError::new_err(e.to_string()))?;
+            let names = NameIndex::new(&scene.model, &[]);
+            let state = State::new(&scene.model);
+            Ok(World {
+                model: Arc::new(scene.model),
+                names: Arc::new(names),
+                state,
+                files: Vec::new(),
+                seed,
+                recording: None,
+                probe: Some((psm::arm::to_pose(&scene.arm.base), scene.arm.tip)),
+                scene: format!("thesis:{body}"),
+            })
+        })
+    }
+
+    /// The probe PSM's base frame (4x4, world) in a `thesis_scene` world; None for ADF worlds.
+    #[getter]
+    fn psm_base<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+        self.probe.as_ref().map(|(base, _)| crate::convert::pose4(py, base))
+    }
+
+    /// Advances the world by `n` physics steps (GIL released). Raises SimulationDiverged.
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        guard("World.step", || {
+            let model = Arc::clone(&self.model);
+            let state = &mut self.state;
+            let recording = &mut self.recording;
+            let result = py.detach(move || -> Result<(), crate::recording::StepFailure> {
+                for _ in 0..n {
+                    sim_core::step(&model, state).map_err(crate::recording::StepFailure::Sim)?;
+                    if let Some(r) = recording.as_mut() {
+                        r.sample(&model, state).map_err(crate::recording::StepFailure::Record)?;
+                    }
+                }
+                Ok(())
+            });
+            result.map_err(|e| match e {
+                crate::recording::StepFailure::Sim(e) => sim_error(py, &e),
+                crate::recording::StepFailure::Record(e) => crate::errors::RecordingError::new_err(e.to_string()),
+            })
+        })
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.state.time()
+    }
+
+    /// Number of steps taken since the start (or the last reset).
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.state.steps()
+    }
+
+    /// The timestep (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.model.dt()
+    }
+
+    /// The seed given to `from_adf` (stored in recordings; the physics itself draws no random numbers).
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The description files loaded (launch files expanded), as given.
+    #[getter]
+    fn files(&self) -> Vec<PathBuf> {
+        self.files.clone()
+    }
+
+    /// Back to the initial state (t = 0, every joint target and pinned node as loaded).
+    fn reset(&mut self) {
+        self.state = State::new(&self.model);
+    }
+
+    /// 64-bit FNV-1a hash of the whole state: the `state_hash` that `probesim run` prints (as hex).
+    fn state_hash(&self) -> u64 {
+        self.state.hash()
+    }
+
+    /// AMBF names of every rigid and soft body (e.g. `psm/maininsertionlink`).
+    fn get_obj_names(&self) -> Vec<String> {
+        self.names.body_names().iter().chain(self.names.soft_names()).cloned().collect()
+    }
+
+    /// A handle on a rigid body, by AMBF name (see the package documentation for accepted forms).
+    fn get_obj_handle(slf: &Bound<'_, Self>, name: &str) -> PyResult<ObjHandle> {
+        let py = slf.py();
+        let world = slf.borrow();
+        match world.names.body(name) {
+            Some(body) => Ok(ObjHandle::new(slf.clone().unbind(), body, world.names.body_names()[body.0].clone())),
+            None => Err(invalid_handle(py, format!("no rigid body named '{name}' (see World.get_obj_names())"))),
+        }
+    }
+
+    /// A handle on a soft body, by AMBF name.
+    fn get_soft_body(slf: &Bound<'_, Self>, name: &str) -> PyResult<SoftBodyHandle> {
+        let py = slf.py();
+        let world = slf.borrow();
+        match world.names.soft_body(name) {
+            Some(soft) => {
+                Ok(SoftBodyHandle::new(slf.clone().unbind(), soft, world.names.soft_names()[soft.0].clone()))
+            }
+            None => Err(invalid_handle(py, format!("no soft body named '{name}' (see World.get_obj_names())"))),
+        }
+    }
+
+    /// Starts an MCAP recording (Foxglove channels /tf, /scene, /psm/joint_states,
+    /// /psm/tip/wrench); finished by `stop_recording()` or when the world is dropped.
+    #[pyo3(signature = (path, scene_hz = 30.0))]
+    fn record(&mut self, py: Python<'_>, path: PathBuf, scene_hz: f64) -> PyResult<()> {
+        guard("World.record", || {
+            if let Some(previous) = self.recording.take() {
+                previous.finish().map_err(|e| crate::errors::RecordingError::new_err(e.to_string()))?;
+            }
+            let meta = record::RunMetadata {
+                scene: self.scene.clone(),
+                files: self.files.clone(),
+                seed: Some(self.seed),
+                dt: self.model.dt(),
+                version: env!("CARGO_PKG_VERSION").into(),
+            };
+            let recording = Recording::start(py, &path, &meta, scene_hz, self.probe.map(|(_, tip)| tip), &self.model, &self.state)?;
+            self.recording = Some(recording);
+            Ok(())
+        })
+    }
+
+    /// Finishes the current recording, if any; returns its path.
+    fn stop_recording(&mut self) -> PyResult<Option<PathBuf>> {
+        guard("World.stop_recording", || match self.recording.take() {
+            Some(r) => r.finish().map(Some).map_err(|e| crate::errors::RecordingError::new_err(e.to_string())),
+            None => Ok(None),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World(files={:?}, bodies={}, soft_bodies={}, joints={}, t={:.6})",
+            self.files,
+            self.model.bodies.len(),
+            self.model.soft_bodies.len(),
+            self.model.joints.len(),
+            self.state.time()
+        )
+    }
+}

@@ -1,0 +1,45 @@
+"""Shared paths for the Python tests: the thesis's AMBF files and the probesim CLI binary."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+#: The thesis's AMBF files (read-only, beside the repository; never copied into it).
+AMBF = REPO.parent / "shared" / "ambf-reference" / "thesis" / "descriptions" / "multi-bodies"
+PSM_CYL = AMBF / "PSM_CONFIGS_EXP" / "PSM_cyl.yaml"
+CYL = AMBF / "BODIES_EXPERIMENTS" / "cyl.yaml"
+SPONGE = AMBF / "BODIES_EXPERIMENTS" / "sponge_default.yaml"
+PSM_SPONGE = AMBF / "PSM_CONFIGS_EXP" / "PSM_sponge_default.yaml"
+
+
+def _cli_candidates() -> list[Path]:
+    targets = [REPO / "target"]
+    if os.environ.get("CARGO_TARGET_DIR"):
+        targets.insert(0, Path(os.environ["CARGO_TARGET_DIR"]))
+    return [t / profile / "probesim" for t in targets for profile in ("release", "debug")]
+
+
+@pytest.fixture(scope="session")
+def probesim_bin() -> Path:
+    """The CLI binary: $PROBESIM_BIN (must exist when set), else a cargo-built one."""
+    explicit = os.environ.get("PROBESIM_BIN")
+    if explicit:
+        path = Path(explicit)
+        assert path.is_file(), f"PROBESIM_BIN={explicit} does not exist"
+        return path
+    for path in _cli_candidates():
+        if path.is_file():
+            return path
+    pytest.skip("no probesim CLI binary built (cargo build -p probesim-cli, or set PROBESIM_BIN)")
+
+
+@pytest.fixture(scope="session")
+def thesis_files() -> list[Path]:
+    """PSM + rigid cylinder, the thesis's first scene."""
+    for f in (PSM_CYL, CYL):
+        assert f.is_file(), f"missing thesis file {f}"
+    return [PSM_CYL, CYL]

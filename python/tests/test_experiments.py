@@ -1,0 +1,76 @@
+"""probesim.experiments.run: the CLI's experiments in memory."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import probesim
+from probesim import experiments
+
+ARGS = dict(body="cylinder", seed=1, runs=1, segment_s=0.5)
+
+
+@pytest.fixture(scope="module")
+def joint_result() -> dict:
+    return experiments.run("joint", **ARGS)
+
+
+def test_result_shape(joint_result: dict) -> None:
+    runs = joint_result["runs"]
+    assert len(runs) == 1
+    cols = runs[0]["columns"]
+    assert list(cols) == ["t", "f_read", "f_target", "error", "x_des", "y_des", "z_des",
+                          "x_read", "y_read", "z_read", "q1", "q2", "q3"]
+    n = len(cols["t"])
+    assert n > 10 and all(len(c) == n for c in cols.values())
+    assert np.all(np.diff(cols["t"]) > 0)
+    # error is defined as f_target − f_read, computed per row in Rust.
+    np.testing.assert_array_equal(cols["error"], cols["f_target"] - cols["f_read"])
+    assert runs[0]["body"] == "cylinder"
+    assert "conditions" in joint_result["summary"] or joint_result["summary"]
+
+
+def test_same_seed_same_rows(joint_result: dict) -> None:
+    again = experiments.run("joint", **ARGS)
+    for k, v in joint_result["runs"][0]["columns"].items():
+        np.testing.assert_array_equal(again["runs"][0]["columns"][k], v)
+
+
+def test_summary_equals_cli(joint_result: dict, probesim_bin: Path, tmp_path: Path) -> None:
+    subprocess.run(
+        [str(probesim_bin), "experiment", "joint", "--body", "cylinder", "--seed", "1", "--runs", "1",
+         "--segment-s", "0.5", "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True, timeout=600,
+    )
+    cli = json.loads((tmp_path / "joint" / "summary.json").read_text())
+
+    def strip_wall(x):
+        if isinstance(x, dict):
+            return {k: strip_wall(v) for k, v in x.items() if k != "wall_s"}
+        if isinstance(x, list):
+            return [strip_wall(v) for v in x]
+        return x
+
+    # Wall-clock times differ between any two runs; everything simulated must be identical.
+    assert strip_wall(cli["summary"]) == strip_wall(joint_result["summary"])
+    py_runs = [{k: v for k, v in r.items() if k != "columns"} for r in joint_result["runs"]]
+    assert strip_wall(cli["runs"]) == strip_wall(py_runs)
+    csv = np.loadtxt(tmp_path / "joint" / "cylinder" / "run-0.csv", delimiter=",", skiprows=1)
+    # The CSV prints shortest round-trip decimals: parsing them back is exact.
+    np.testing.assert_array_equal(csv[:, 1], joint_result["runs"][0]["columns"]["f_read"])
+
+
+def test_bad_options_raise() -> None:
+    with pytest.raises(probesim.InvalidArgument):
+        experiments.run("nope")
+    with pytest.raises(probesim.InvalidArgument):
+        experiments.run("joint", body="jelly")
+    with pytest.raises(probesim.InvalidArgument):
+        experiments.run("joint", body="cylinder", runs=1, segment_s=0.5, bogus=1)
+    with pytest.raises(probesim.InvalidArgument, match="rate_hz"):
+        experiments.run("joint", body="cylinder", runs=1, segment_s=0.5, rate_hz=300.0)
