@@ -187,8 +187,8 @@ impl World {
 
     /// The description files loaded (launch files expanded), as given.
     #[getter]
-    fn files(&self) -> Vec<PathBuf> {
-        self.files.clone()
+    fn files(&self) -> Vec<String> {
+        self.files.iter().map(|f| f.display().to_string()).collect()
     }
 
     /// Back to the initial state (t = 0, every joint target and pinned node as loaded).
@@ -250,9 +250,9 @@ impl World {
     }
 
     /// Finishes the current recording, if any; returns its path.
-    fn stop_recording(&mut self) -> PyResult<Option<PathBuf>> {
+    fn stop_recording(&mut self) -> PyResult<Option<String>> {
         guard("World.stop_recording", || match self.recording.take() {
-            Some(r) => r.finish().map(Some).map_err(|e| crate::errors::RecordingError::new_err(e.to_string())),
+            Some(r) => r.finish().map(|p| Some(p.display().to_string())).map_err(|e| crate::errors::RecordingError::new_err(e.to_string())),
             None => Ok(None),
         })
     }

@@ -56,16 +56,22 @@ def test_pose_rpy_and_pos_agree(thesis_files: list[Path]) -> None:
     np.testing.assert_array_equal(pose[3], [0.0, 0.0, 0.0, 1.0])
     r, p, y = h.get_rpy()
 
-    def rot(axis: int, a: float) -> np.ndarray:
+    def rx(a: float) -> np.ndarray:
         c, s = np.cos(a), np.sin(a)
-        i, j = [k for k in range(3) if k != axis]
-        m = np.eye(3)
-        m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
-        return m
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+    def ry(a: float) -> np.ndarray:
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+    def rz(a: float) -> np.ndarray:
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
     # AMBF's convention R = Rz(yaw)·Ry(pitch)·Rx(roll); 1e-12 covers the round-off of the
-    # quaternion → matrix → angles → matrix round trip (a few ulps of each entry ≤ 1).
-    np.testing.assert_allclose(rot(2, y) @ rot(1, p) @ rot(0, r), pose[:3, :3], atol=1e-12)
+    # quaternion → matrix → angles → matrix round trip (a few ulps of each entry ≤ 1;
+    # this pose is near pitch = 90°, where roll and yaw lose ~3 digits but R does not).
+    np.testing.assert_allclose(rz(y) @ ry(p) @ rx(r), pose[:3, :3], atol=1e-12)
 
 
 def test_joints_follow_the_multibody_convention(thesis_files: list[Path]) -> None:
