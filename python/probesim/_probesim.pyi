@@ -1,10 +1,33 @@
 """Type stubs of the compiled extension ``probesim._probesim``."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "ProbesimError",
+    "SceneError",
+    "SimulationDiverged",
+    "KinematicsError",
+    "RecordingError",
+    "InvalidHandle",
+    "InvalidArgument",
+    "World",
+    "ObjHandle",
+    "SoftBodyHandle",
+    "psm_fk",
+    "psm_ik",
+    "psm_jacobian",
+    "probe_fk",
+    "probe_fk_pose",
+    "probe_ik",
+    "probe_jacobian",
+    "psm_limits",
+    "run_experiment",
+]
 
 __version__: str
 
@@ -30,6 +53,7 @@ class RecordingError(ProbesimError): ...
 class InvalidHandle(ProbesimError, KeyError): ...
 class InvalidArgument(ProbesimError, ValueError): ...
 
+@final
 class World:
     @staticmethod
     def from_adf(
@@ -58,6 +82,7 @@ class World:
     def record(self, path: _Path, scene_hz: float = 30.0) -> None: ...
     def stop_recording(self) -> Optional[str]: ...
 
+@final
 class ObjHandle:
     def get_name(self) -> str: ...
     def get_pos(self) -> _F64: ...
@@ -74,6 +99,7 @@ class ObjHandle:
     def get_force(self) -> _F64: ...
     def get_contact_force(self) -> _F64: ...
 
+@final
 class SoftBodyHandle:
     @property
     def name(self) -> str: ...

@@ -51,7 +51,7 @@ def test_summary_equals_cli(joint_result: dict, probesim_bin: Path, tmp_path: Pa
 
     def strip_wall(x):
         if isinstance(x, dict):
-            return {k: strip_wall(v) for k, v in x.items() if k != "wall_s"}
+            return {k: strip_wall(v) for k, v in x.items() if not k.startswith("wall_s")}
         if isinstance(x, list):
             return [strip_wall(v) for v in x]
         return x
