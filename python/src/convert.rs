@@ -64,9 +64,8 @@ pub fn points<'py>(py: Python<'py>, pts: &[Vector]) -> Bound<'py, PyArray2<f64>>
 
 /// A finite 3-vector from any sequence of three numbers; `what` names the argument.
 pub fn finite3(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector> {
-    let xs: Vec<f64> = v
-        .extract()
-        .map_err(|_| invalid_argument(py, format!("{what} must be a sequence of 3 numbers")))?;
+    let xs: Vec<f64> =
+        v.extract().map_err(|_| invalid_argument(py, format!("{what} must be a sequence of 3 numbers")))?;
     if xs.len() != 3 {
         return Err(invalid_argument(py, format!("{what} must have 3 elements, got {}", xs.len())));
     }

@@ -140,9 +140,10 @@ impl ObjHandle {
     /// step (N, world), numpy (3,). Same sign as the thesis sensor: pressing down reads +z.
     fn get_force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let world = self.world.borrow(py);
-        let joint = world.names.parent_joint(&world.model, self.body).ok_or_else(|| {
-            invalid_handle(py, format!("'{}' has no parent joint to read a force from", self.name))
-        })?;
+        let joint = world
+            .names
+            .parent_joint(&world.model, self.body)
+            .ok_or_else(|| invalid_handle(py, format!("'{}' has no parent joint to read a force from", self.name)))?;
         if !world.model.joints[joint.0].feedback {
             return Err(invalid_handle(
                 py,

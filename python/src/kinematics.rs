@@ -29,7 +29,12 @@ fn joints<const N: usize>(py: Python<'_>, q: Vec<f64>, what: &str) -> PyResult<[
     Ok(arr)
 }
 
-fn matrix_out<'py>(py: Python<'py>, rows: usize, cols: usize, at: impl Fn(usize, usize) -> f64) -> Bound<'py, PyArray2<f64>> {
+fn matrix_out<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    at: impl Fn(usize, usize) -> f64,
+) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((rows, cols), |(i, j)| at(i, j)).into_pyarray(py)
 }
 

@@ -51,7 +51,13 @@ fn ambf_name(namespace: &str, name: &str) -> String {
 
 /// Adds `key → id`; a key that two objects claim maps to `None` (ambiguous, not found).
 fn insert<T: Copy + PartialEq>(map: &mut HashMap<String, Option<T>>, key: String, id: T) {
-    map.entry(key).and_modify(|v| if *v != Some(id) { *v = None }).or_insert(Some(id));
+    map.entry(key)
+        .and_modify(|v| {
+            if *v != Some(id) {
+                *v = None
+            }
+        })
+        .or_insert(Some(id));
 }
 
 impl NameIndex {

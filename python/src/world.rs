@@ -37,9 +37,9 @@ fn paths(arg: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
     if let Ok(one) = arg.extract::<PathBuf>() {
         return Ok(vec![one]);
     }
-    let many: Vec<PathBuf> = arg.extract().map_err(|_| {
-        invalid_argument(arg.py(), "path_or_paths must be a path or a list of paths".to_string())
-    })?;
+    let many: Vec<PathBuf> = arg
+        .extract()
+        .map_err(|_| invalid_argument(arg.py(), "path_or_paths must be a path or a list of paths".to_string()))?;
     if many.is_empty() {
         return Err(invalid_argument(arg.py(), "path_or_paths is an empty list".into()));
     }
@@ -221,9 +221,7 @@ impl World {
         let py = slf.py();
         let world = slf.borrow();
         match world.names.soft_body(name) {
-            Some(soft) => {
-                Ok(SoftBodyHandle::new(slf.clone().unbind(), soft, world.names.soft_names()[soft.0].clone()))
-            }
+            Some(soft) => Ok(SoftBodyHandle::new(slf.clone().unbind(), soft, world.names.soft_names()[soft.0].clone())),
             None => Err(invalid_handle(py, format!("no soft body named '{name}' (see World.get_obj_names())"))),
         }
     }
@@ -243,7 +241,8 @@ impl World {
                 dt: self.model.dt(),
                 version: env!("CARGO_PKG_VERSION").into(),
             };
-            let recording = Recording::start(py, &path, &meta, scene_hz, self.probe.map(|(_, tip)| tip), &self.model, &self.state)?;
+            let recording =
+                Recording::start(py, &path, &meta, scene_hz, self.probe.map(|(_, tip)| tip), &self.model, &self.state)?;
             self.recording = Some(recording);
             Ok(())
         })
@@ -252,7 +251,10 @@ impl World {
     /// Finishes the current recording, if any; returns its path.
     fn stop_recording(&mut self) -> PyResult<Option<String>> {
         guard("World.stop_recording", || match self.recording.take() {
-            Some(r) => r.finish().map(|p| Some(p.display().to_string())).map_err(|e| crate::errors::RecordingError::new_err(e.to_string())),
+            Some(r) => r
+                .finish()
+                .map(|p| Some(p.display().to_string()))
+                .map_err(|e| crate::errors::RecordingError::new_err(e.to_string())),
             None => Ok(None),
         })
     }
