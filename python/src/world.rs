@@ -95,10 +95,11 @@ impl World {
         })
     }
 
-    /// The thesis experiments' scene for `body` ("cylinder", "sponge", "cloth"): a probe PSM
-    /// (named `psm`, joints yaw, pitch, insertion below `psm/rcm`... see `get_obj_names()`)
-    /// with its tip `enable feedback` sensor, its tip straight below the remote centre of
-    /// motion and `gap` above the surface, insertion compliant as in the experiments.
+    /// The thesis experiments' scene for `body` ("cylinder", "sponge", "cloth"): the probe PSM
+    /// `psm` (handle `psm/rcm` holds joints 0 outer yaw, 1 outer pitch, 2 insertion; the tip
+    /// body `psm/tip_ball` has the `enable feedback` sensor joint) with its tip straight below
+    /// the remote centre of motion, 2 mm above the surface, and the experiments' compliant
+    /// insertion gains.
     #[staticmethod]
     #[pyo3(signature = (body = "sponge", seed = 0))]
     fn thesis_scene(py: Python<'_>, body: &str, seed: u64) -> PyResult<Self> {
