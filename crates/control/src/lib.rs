@@ -10,6 +10,7 @@ pub mod filter;
 pub mod force_law;
 pub mod metrics;
 pub mod pid;
+pub mod preview;
 pub mod report;
 pub mod stats;
 pub mod trajectory;

@@ -90,7 +90,10 @@ fn csv_has_the_specified_columns_and_one_line_per_tick() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(
         header,
-        ["t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2", "q3"]
+        [
+            "t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2",
+            "q3", "f_raw"
+        ]
     );
     let body: Vec<&str> = lines.collect();
     assert_eq!(body.len(), run.rows.len());
@@ -99,7 +102,10 @@ fn csv_has_the_specified_columns_and_one_line_per_tick() {
     // Shortest round-trip decimals: the values read back exactly.
     assert_eq!(
         first,
-        [r.t, r.f_read, r.f_target, r.error, r.x_des, r.y_des, r.z_des, r.x_read, r.y_read, r.z_read, r.q1, r.q2, r.q3]
+        [
+            r.t, r.f_read, r.f_target, r.error, r.x_des, r.y_des, r.z_des, r.x_read, r.y_read, r.z_read, r.q1, r.q2,
+            r.q3, r.f_raw
+        ]
     );
 }
 

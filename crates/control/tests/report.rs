@@ -84,6 +84,7 @@ fn run_with_forces(forces: &[f64]) -> Run {
         .map(|(i, &f)| Row {
             t: i as f64 * 0.01,
             f_read: f,
+            f_raw: f,
             f_target: 2.0,
             error: 2.0 - f,
             x_des: 0.0,
@@ -108,6 +109,7 @@ fn run_with_forces(forces: &[f64]) -> Run {
         rows,
         approach_reached_s: Some(0.02),
         metrics: None,
+        raw_metrics: None,
         response: None,
         safety: Safety::default(),
         aborted: None,

@@ -59,6 +59,9 @@ pub enum ControllerArg {
     Thesis,
     /// The stiffness-adaptive law (Cartesian structure), compared with the thesis Cartesian law.
     Adaptive,
+    /// Preview feed-forward of the known target + the thesis PI on the lag-matched error
+    /// (Cartesian structure), compared with the thesis Cartesian law on the same runs.
+    Preview,
 }
 
 /// Arguments of `probesim experiment`.
@@ -103,6 +106,9 @@ pub struct ExperimentArgs {
     /// Force sensor latency (physics steps of 1 ms).
     #[arg(long, default_value_t = 0)]
     latency_steps: usize,
+    /// Insertion servo stiffness (N/m) of the simulated arm's position loop.
+    #[arg(long, default_value_t = 200.0)]
+    insertion_stiffness: f64,
 }
 
 fn bodies(arg: Option<BodyArg>) -> Vec<Body> {
@@ -121,6 +127,7 @@ fn controllers(name: ExperimentName, arg: ControllerArg) -> Vec<Controller> {
             vec![Controller::ThesisCartesian, Controller::ThesisJoint]
         }
         (ExperimentName::Cartesian, ControllerArg::Adaptive) => vec![Controller::Adaptive, Controller::ThesisCartesian],
+        (_, ControllerArg::Preview) => vec![Controller::Preview, Controller::ThesisCartesian],
         (_, ControllerArg::Thesis) => vec![Controller::ThesisCartesian],
         (_, ControllerArg::Adaptive) => vec![Controller::Adaptive],
     }
@@ -143,7 +150,14 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if runs == 0 || runs > 10_000 {
         return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
     }
-    let mut control = LoopOptions { rate_hz: args.rate_hz, ..LoopOptions::default() };
+    if !(args.insertion_stiffness.is_finite() && args.insertion_stiffness > 0.0) {
+        return Err(CliError::Usage(format!(
+            "--insertion-stiffness must be finite and > 0, got {}",
+            args.insertion_stiffness
+        )));
+    }
+    let mut control =
+        LoopOptions { rate_hz: args.rate_hz, insertion_stiffness: args.insertion_stiffness, ..LoopOptions::default() };
     control.sensor.noise_std = args.noise_std;
     control.sensor.latency_steps = args.latency_steps;
     control.sensor.seed = args.seed;

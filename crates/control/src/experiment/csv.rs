@@ -6,8 +6,11 @@ use std::io::Write;
 use std::path::Path;
 
 /// The CSV columns, in order.
-pub const CSV_HEADER: [&str; 13] =
-    ["t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2", "q3"];
+/// `f_raw` is last so that the thesis-era column positions are unchanged.
+pub const CSV_HEADER: [&str; 14] = [
+    "t", "f_read", "f_target", "error", "x_des", "y_des", "z_des", "x_read", "y_read", "z_read", "q1", "q2", "q3",
+    "f_raw",
+];
 
 /// Writes `rows` to `path` (header line, then one line per row; shortest round-trip decimals).
 pub fn write_csv(path: &Path, rows: &[Row]) -> Result<(), ExperimentError> {
@@ -18,7 +21,7 @@ pub fn write_csv(path: &Path, rows: &[Row]) -> Result<(), ExperimentError> {
     for r in rows {
         let values = [
             r.t, r.f_read, r.f_target, r.error, r.x_des, r.y_des, r.z_des, r.x_read, r.y_read, r.z_read, r.q1, r.q2,
-            r.q3,
+            r.q3, r.f_raw,
         ];
         let line: Vec<String> = values.iter().map(f64::to_string).collect();
         writeln!(out, "{}", line.join(",")).map_err(io)?;

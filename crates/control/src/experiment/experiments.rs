@@ -9,6 +9,7 @@ use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
 use crate::metrics::{frequency_response, tracking_metrics};
 use crate::pid::{AntiWindup, IntegralForm, PidConfig};
+use crate::preview::{PreviewConfig, PreviewForceLaw};
 use crate::trajectory::{LinearSegments, Trajectory};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -114,7 +115,7 @@ impl Default for SinusoidOptions {
 enum Kind {
     Approach,
     Sliding { offset: [f64; 2] },
-    Sinusoid { frequency_hz: f64 },
+    Sinusoid { frequency_hz: f64, phase: f64 },
 }
 
 struct Job {
@@ -223,7 +224,8 @@ pub fn sinusoid(
             for &frequency_hz in &options.frequencies_hz {
                 for index in 0..options.runs {
                     let seed = run_seed(options.seed, index);
-                    jobs.push(Job { body, controller, index, seed, kind: Kind::Sinusoid { frequency_hz } });
+                    let phase = sinusoid_phase(seed, index);
+                    jobs.push(Job { body, controller, index, seed, kind: Kind::Sinusoid { frequency_hz, phase } });
                 }
             }
         }
@@ -242,6 +244,17 @@ pub fn run_variation(
     let offset = path_offset(seed, index, options.path_offset_m);
     let job = Job { body, controller, index, seed, kind: Kind::Sliding { offset } };
     run_tracking(&job, &options.control, &TrackingSpec::Sliding(options))
+}
+
+/// Phase (rad) of run `index`'s target sinusoid: 0 for run 0 (the thesis's), seeded uniform
+/// in [0, 2π) otherwise, so that repeated runs differ (with an ideal sensor they would be
+/// identical) and can be paired across controllers.
+fn sinusoid_phase(seed: u64, index: usize) -> f64 {
+    if index == 0 {
+        return 0.0;
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_0F_5105);
+    rng.random_range(0.0..std::f64::consts::TAU)
 }
 
 fn path_offset(seed: u64, index: usize, max: f64) -> [f64; 2] {
@@ -287,6 +300,7 @@ fn new_run(job: &Job, experiment: &'static str, variation: String) -> Run {
         rows: Vec::new(),
         approach_reached_s: None,
         metrics: None,
+        raw_metrics: None,
         response: None,
         safety: Safety::default(),
         aborted: None,
@@ -371,8 +385,45 @@ enum TrackingSpec<'a> {
     Sinusoid(&'a SinusoidOptions),
 }
 
+/// A controller's law: a plain [`ForceLaw`], or the preview law that also takes F*(t + τ).
+enum Law {
+    Plain(Box<dyn ForceLaw>),
+    Preview(PreviewForceLaw),
+}
+
+/// Preview horizon of [`Controller::Preview`] in control ticks: the command of tick k is read
+/// back at tick k + 1, so F* one tick ahead is what that command must produce.
+pub const PREVIEW_TICKS: f64 = 1.0;
+
 /// The force law of a controller, on the loop's period.
+/// Fraction of the harmonic error [`Controller::Preview`] removes per tick: 0.02 learns in
+/// ~50 ticks (0.5 s, 2.5 periods at 5 Hz) while averaging the sensor noise over as many.
+pub const HARMONIC_RATE: f64 = 0.02;
+
 fn force_law(
+    body: Body,
+    controller: Controller,
+    control: &LoopOptions,
+    dt: f64,
+    frequency_hz: Option<f64>,
+) -> Result<Law, ExperimentError> {
+    if controller == Controller::Preview {
+        let config = PreviewConfig {
+            press_direction: -1.0,
+            servo_stiffness: control.insertion_stiffness,
+            preview_s: PREVIEW_TICKS * dt,
+            filter_window: control.filter_window,
+            gains: body.thesis_body().pi_gains(),
+            dt,
+            harmonic_hz: frequency_hz,
+            harmonic_rate: HARMONIC_RATE,
+        };
+        return Ok(Law::Preview(PreviewForceLaw::new(config).map_err(ExperimentError::control)?));
+    }
+    Ok(Law::Plain(plain_force_law(body, controller, control, dt)?))
+}
+
+fn plain_force_law(
     body: Body,
     controller: Controller,
     control: &LoopOptions,
@@ -403,6 +454,7 @@ fn force_law(
             };
             Ok(Box::new(AdaptiveForceLaw::new(config).map_err(ExperimentError::control)?))
         }
+        Controller::Preview => Err(ExperimentError::invalid("controller", "the preview law is built by force_law")),
     }
 }
 
@@ -420,9 +472,10 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             let variation = format!("path offset ({:+.4}, {:+.4}) m", offset[0], offset[1]);
             (Some(path.clone()), StartPose::Xy(path[0]), o.target_force, duration, name, variation, None)
         }
-        (TrackingSpec::Sinusoid(o), Kind::Sinusoid { frequency_hz }) => {
+        (TrackingSpec::Sinusoid(o), Kind::Sinusoid { frequency_hz, phase }) => {
             let duration = (o.cycles / frequency_hz).max(o.min_duration_s);
-            let variation = format!("{frequency_hz} Hz, q2 = {:.1} deg", o.pitch_rad.to_degrees());
+            let variation =
+                format!("{frequency_hz} Hz, phase {phase:.3} rad, q2 = {:.1} deg", o.pitch_rad.to_degrees());
             (
                 None,
                 StartPose::Angles([0.0, o.pitch_rad]),
@@ -453,17 +506,26 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         ),
         None => None,
     };
-    let mut law = force_law(job.body, job.controller, control, lp.dt())?;
+    let mut law = force_law(job.body, job.controller, control, lp.dt(), frequency)?;
+    let preview_s = match &law {
+        Law::Preview(p) => p.config().preview_s,
+        Law::Plain(_) => 0.0,
+    };
     let commanded = lp.commanded();
     let start_tip = lp.fk(&commanded);
     let mut z_command = start_tip[2];
     let ticks = (duration / lp.dt()).round() as usize;
+    let phase = match job.kind {
+        Kind::Sinusoid { phase, .. } => phase,
+        _ => 0.0,
+    };
     let target_at = |t: f64| -> (f64, f64) {
         match spec {
             TrackingSpec::Sliding(o) => (o.target_force, 0.0),
             TrackingSpec::Sinusoid(o) => {
                 let w = 2.0 * std::f64::consts::PI * frequency.unwrap_or(1.0);
-                (o.offset_n + o.amplitude_n * (w * t).sin(), o.amplitude_n * w * (w * t).cos())
+                let a = w * t + phase;
+                (o.offset_n + o.amplitude_n * a.sin(), o.amplitude_n * w * a.cos())
             }
         }
     };
@@ -474,11 +536,12 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         let xy = path.as_ref().map_or([start_tip[0], start_tip[1]], |p| p.sample(t));
         match tracking_command(
             &lp,
-            law.as_mut(),
+            &mut law,
             job.controller,
             &reading,
             target,
             rate,
+            target_at(t + preview_s).0,
             xy,
             start_tip[2],
             &mut z_command,
@@ -514,11 +577,12 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
 #[allow(clippy::too_many_arguments)]
 fn tracking_command(
     lp: &ControlLoop,
-    law: &mut dyn ForceLaw,
+    law: &mut Law,
     controller: Controller,
     reading: &Reading,
     target: f64,
     rate: f64,
+    previewed: f64,
     xy: [f64; 2],
     contact_z: f64,
     z_command: &mut f64,
@@ -528,6 +592,14 @@ fn tracking_command(
         target_force_rate: rate,
         measured_force: reading.force,
         read_coordinate,
+    };
+    let law = match law {
+        Law::Preview(p) => {
+            let z = p.command(&input(reading.tip[2]), reading.raw, previewed);
+            let p = [xy[0], xy[1], z];
+            return Ok((lp.ik(p)?, p));
+        }
+        Law::Plain(law) => law.as_mut(),
     };
     match controller {
         Controller::ThesisJoint => {
@@ -543,6 +615,7 @@ fn tracking_command(
             let p = [xy[0], xy[1], z];
             Ok((lp.ik(p)?, p))
         }
+        Controller::Preview => Err(ExperimentError::invalid("controller", "the preview law has its own branch")),
         Controller::Adaptive => {
             // The adaptive law's model x[k+1] = x[k] + u[k] holds for the commanded coordinate:
             // on a compliant insertion the read tip stops at the surface while the command goes on.
@@ -562,6 +635,8 @@ fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, 
         let f: Vec<f64> = run.rows.iter().map(|r| r.f_read).collect();
         let target: Vec<f64> = run.rows.iter().map(|r| r.f_target).collect();
         run.metrics = tracking_metrics(&t, &f, &target, start).ok();
+        let raw: Vec<f64> = run.rows.iter().map(|r| r.f_raw).collect();
+        run.raw_metrics = tracking_metrics(&t, &raw, &target, start).ok();
         if let Some((frequency, fit_start)) = sinusoid {
             run.response = frequency_response(&t, &f, &target, frequency, fit_start).ok();
         }

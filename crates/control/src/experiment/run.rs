@@ -19,6 +19,9 @@ pub enum Controller {
     ThesisCartesian,
     /// Beyond the thesis: [`crate::adaptive::AdaptiveForceLaw`] on Z, Cartesian structure.
     Adaptive,
+    /// Beyond the thesis: [`crate::preview::PreviewForceLaw`] (preview feed-forward of the
+    /// known target + the thesis PI on the lag-matched error), Cartesian structure.
+    Preview,
 }
 
 impl Controller {
@@ -28,6 +31,7 @@ impl Controller {
             Controller::ThesisJoint => "joint",
             Controller::ThesisCartesian => "cartesian",
             Controller::Adaptive => "adaptive",
+            Controller::Preview => "preview",
         }
     }
 }
@@ -85,6 +89,8 @@ pub struct Row {
     pub t: f64,
     /// Filtered sensor force, world z (what the law sees).
     pub f_read: f64,
+    /// Unfiltered sensor force, world z (after the sensor model's noise and latency).
+    pub f_raw: f64,
     /// Target force.
     pub f_target: f64,
     /// `f_target − f_read`.
@@ -151,8 +157,11 @@ pub struct Run {
     pub rows: Vec<Row>,
     /// Time (s) at which the approach reached its target, if it did.
     pub approach_reached_s: Option<f64>,
-    /// Metrics over the rows after the approach.
+    /// Metrics of the filtered force (`f_read`, the thesis's "force read") after the approach.
     pub metrics: Option<RunMetrics>,
+    /// The same metrics of the unfiltered sensor force (`f_raw`): with an ideal sensor, the
+    /// force the tissue feels.
+    pub raw_metrics: Option<RunMetrics>,
     /// Gain/phase for a sinusoid run.
     pub response: Option<SinusoidResponse>,
     /// Safety record.
@@ -168,6 +177,7 @@ pub struct Run {
 pub(crate) struct Reading {
     pub t: f64,
     pub force: f64,
+    pub raw: f64,
     pub q: [f64; 3],
     pub tip: [f64; 3],
 }
@@ -226,7 +236,7 @@ impl ControlLoop {
         let q = self.scene.arm.joint_positions(&self.state, &self.scene.model);
         let tip = self.scene.arm.tip_position(&self.state);
         let tip_base = self.scene.arm.base.to_base(&Point3::new(tip.x, tip.y, tip.z));
-        Reading { t: self.state.time(), force, q, tip: [tip_base.x, tip_base.y, tip_base.z] }
+        Reading { t: self.state.time(), force, raw, q, tip: [tip_base.x, tip_base.y, tip_base.z] }
     }
 
     /// Records the tick, sets the joint targets `q` and advances the physics one tick.
@@ -240,6 +250,7 @@ impl ControlLoop {
         self.rows.push(Row {
             t: reading.t,
             f_read: reading.force,
+            f_raw: reading.raw,
             f_target: target,
             error: target - reading.force,
             x_des: desired[0],

@@ -14,7 +14,6 @@ use super::experiments::{SlidingOptions, sliding};
 use super::run::{Controller, Run};
 use super::scene::{Body, SpongeSpec};
 use super::summary::{Comparison, ConditionSummary, summarize};
-use crate::stats::{WilcoxonOptions, wilcoxon_paired};
 use serde::Serialize;
 
 /// Options of [`stiffness_sweep`] (thesis Test 3.1, Table 4.3).
@@ -193,15 +192,7 @@ fn run_sweep(
     Ok(SweepResult { experiment, conditions, comparisons, roughness_comparisons })
 }
 
-/// Paired two-sided Wilcoxon of `x` against `y`.
+/// Paired two-sided Wilcoxon of `x` against `y` (both from the filtered force).
 fn compare(a: &str, b: &str, x: &[f64], y: &[f64]) -> Comparison {
-    let (p_value, note) = if x.len() != y.len() {
-        (None, Some("conditions have different numbers of completed runs".to_string()))
-    } else {
-        match wilcoxon_paired(x, y, &WilcoxonOptions::default()) {
-            Ok(r) => (Some(r.p_value), None),
-            Err(e) => (None, Some(e.to_string())),
-        }
-    };
-    Comparison { a: a.to_string(), b: b.to_string(), p_value, note }
+    super::summary::compare_series(a, b, x, y, "filtered")
 }

@@ -107,6 +107,9 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         );
     }
 
+    preview_section(&mut s, r);
+    noisy_section(&mut s, r);
+
     let approach = r.approach_summary();
     let _ = writeln!(s, "\n## §4.3.1: approach to 2 N, hold, then 1.5 N and 1 N\n");
     let _ = writeln!(s, "| body | reached 2 N at (s) | mean \\|F − F*\\| after (N) | max \\|F − F*\\| (N) | safety |");
@@ -220,4 +223,64 @@ fn sweep_table(
 
 fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+}
+
+fn preview_section(s: &mut String, r: &Reproduction) {
+    let summary = r.preview_summary();
+    let _ = writeln!(s, "\n## Beyond the thesis: preview feed-forward + lag-matched PI vs the thesis PI\n");
+    let _ = writeln!(
+        s,
+        "Both laws on the same {} paired runs per row (same paths; sinusoids with the same seeded phases). \
+         Errors here are of the unfiltered sensor force (ideal sensor: the force on the tissue), because \
+         the N = 10 moving average alone delays any force by 45 ms and cuts a 5 Hz one to 0.64 of its \
+         amplitude, 81° late; the thesis PI's filtered-force error is given for reference. p: two-sided \
+         paired Wilcoxon on ∫\\|F_raw − F*\\| dt; Δ: median of preview − thesis (N·s).\n",
+        r.options.extra_runs
+    );
+    let _ = writeln!(
+        s,
+        "| body | target | preview \\|F_raw − F*\\| (N) | thesis PI \\|F_raw − F*\\| (N) | thesis PI filtered (N) | Δ (N·s) | p | safety P / T |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for cmp in summary.comparisons.iter().filter(|c| c.force == "raw") {
+        let find = |key: &str| summary.conditions.iter().find(|c| c.condition == key);
+        let (Some(a), Some(b)) = (find(&cmp.a), find(&cmp.b)) else { continue };
+        let target = a.frequency_hz.map_or("2 N sliding".to_string(), |f| format!("2 + 0.5 sin, {f} Hz"));
+        let _ = writeln!(
+            s,
+            "| {} | {target} | {} | {} | {} | {} | {} | {} / {} |",
+            a.body.name(),
+            n(a.raw_mean_abs_error_n),
+            n(b.raw_mean_abs_error_n),
+            n(b.mean_abs_error_n),
+            n(cmp.median_difference_ns),
+            p_cell(Some(cmp)),
+            safety(a),
+            safety(b)
+        );
+    }
+}
+
+fn noisy_section(s: &mut String, r: &Reproduction) {
+    let summary = r.noisy_summary();
+    let o = &r.options.noisy_sensor;
+    let _ = writeln!(
+        s,
+        "\n## Realistic sensor: σ = {} N per axis, {} ms latency; thesis Cartesian PI sliding at 2 N ({} runs)\n",
+        o.noise_std, o.latency_steps, r.options.extra_runs
+    );
+    let _ = writeln!(s, "| body | mean \\|F − F*\\| filtered (ours) | thesis (ideal AMBF sensor) | max contact force (N) | safety |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for c in &summary.conditions {
+        let thesis = THESIS_SLIDING.iter().find(|t| t.body == c.body.name()).map(|t| t.cartesian_n);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.2} | {} |",
+            c.body.name(),
+            n(c.mean_abs_error_n),
+            n(thesis),
+            c.max_contact_force_n,
+            safety(c)
+        );
+    }
 }

@@ -3,7 +3,7 @@
 use super::ReportError;
 use crate::experiment::{
     self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
-    StiffnessSweepOptions, Summary, SweepResult, summarize,
+    SensorModelConfig, StiffnessSweepOptions, Summary, SweepResult, summarize,
 };
 use std::time::Instant;
 
@@ -17,6 +17,11 @@ pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
 pub const DEFAULT_TIMING: &str =
     "measured 2026-12-15: 8 min 24 s wall, 9 min 0 s CPU, on a 2-core machine shared with other builds (load ≈ 4)";
+
+/// Default runs per condition of the beyond-thesis comparisons (preview law vs thesis PI) and
+/// of the noisy-sensor condition: 6 is the fewest pairs for which the exact two-sided Wilcoxon
+/// test can reach p < 0.05 (2/2⁶ = 0.031), sized with [`DEFAULT_RUNS`] to the 10-minute budget.
+pub const DEFAULT_EXTRA_RUNS: usize = 6;
 
 /// Sizes and settings of a reproduction.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +42,12 @@ pub struct ReproduceOptions {
     pub control: LoopOptions,
     /// Lattices of the mesh sweep.
     pub mesh_counts: Vec<[usize; 3]>,
+    /// Runs per condition of the preview-vs-thesis comparisons and of the noisy sensor.
+    pub extra_runs: usize,
+    /// Sinusoid frequencies (Hz) at which the preview law and the thesis PI are paired.
+    pub preview_frequencies_hz: Vec<f64>,
+    /// The realistic sensor of the noisy condition (thesis Cartesian law, sliding).
+    pub noisy_sensor: SensorModelConfig,
 }
 
 impl Default for ReproduceOptions {
@@ -50,6 +61,11 @@ impl Default for ReproduceOptions {
             seed: 0,
             control: LoopOptions::default(),
             mesh_counts: MeshSweepOptions::default().counts,
+            extra_runs: DEFAULT_EXTRA_RUNS,
+            preview_frequencies_hz: vec![5.0],
+            // The realistic sensor: σ = 0.05 N per axis and 10 ms (10 physics steps)
+            // of latency.
+            noisy_sensor: SensorModelConfig { noise_std: 0.05, latency_steps: 10, ..SensorModelConfig::default() },
         }
     }
 }
@@ -64,6 +80,7 @@ impl ReproduceOptions {
             + bodies * self.frequencies_hz.len()
             + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
             + self.mesh_counts.len() * self.runs
+            + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
     }
 
     fn sliding(&self) -> SlidingOptions {
@@ -88,6 +105,13 @@ pub struct Reproduction {
     pub sliding: Vec<Run>,
     /// Test 2.2.
     pub sinusoid: Vec<Run>,
+    /// Beyond the thesis: preview law sliding (paired with the first `extra_runs` thesis
+    /// Cartesian sliding runs, which follow the same paths).
+    pub preview_sliding: Vec<Run>,
+    /// Beyond the thesis: preview law and thesis Cartesian PI on the sinusoid, paired runs.
+    pub preview_sinusoid: Vec<Run>,
+    /// Thesis Cartesian sliding with the noisy, late sensor.
+    pub noisy_sliding: Vec<Run>,
     /// Test 3.1.
     pub stiffness: SweepResult,
     /// Test 3.2.
@@ -108,6 +132,24 @@ impl Reproduction {
     /// Summary of the sinusoid runs.
     pub fn sinusoid_summary(&self) -> Summary {
         summarize("sinusoid", &self.sinusoid)
+    }
+    /// Summary of the preview law against the thesis Cartesian law: sliding (the thesis runs
+    /// are the first `extra_runs` of [`Self::sliding`]) and sinusoid.
+    pub fn preview_summary(&self) -> Summary {
+        let n = self.options.extra_runs;
+        let mut runs: Vec<Run> = self
+            .sliding
+            .iter()
+            .filter(|r| r.controller == Controller::ThesisCartesian && r.index < n)
+            .cloned()
+            .collect();
+        runs.extend(self.preview_sliding.iter().cloned());
+        runs.extend(self.preview_sinusoid.iter().cloned());
+        summarize("preview", &runs)
+    }
+    /// Summary of the noisy-sensor sliding runs.
+    pub fn noisy_summary(&self) -> Summary {
+        summarize("noisy", &self.noisy_sliding)
     }
 }
 
@@ -145,8 +187,24 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let sinusoid = experiment::sinusoid(&Body::ALL, &[Controller::ThesisCartesian], &sinusoid_options, progress)?;
     let stiffness_options = StiffnessSweepOptions { sliding: sliding_options.clone(), ..Default::default() };
     let stiffness = experiment::stiffness_sweep(&stiffness_options, progress)?;
-    let mesh_options = MeshSweepOptions { sliding: sliding_options, counts: options.mesh_counts.clone() };
+    let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
     let mesh = experiment::mesh_sweep(&mesh_options, progress)?;
+    let extra = SlidingOptions { runs: options.extra_runs, ..sliding_options.clone() };
+    let preview_sliding = experiment::sliding(&Body::ALL, &[Controller::Preview], &extra, progress)?;
+    let preview_sinusoid_options = SinusoidOptions {
+        frequencies_hz: options.preview_frequencies_hz.clone(),
+        runs: options.extra_runs,
+        ..sinusoid_options
+    };
+    let preview_sinusoid = experiment::sinusoid(
+        &Body::ALL,
+        &[Controller::Preview, Controller::ThesisCartesian],
+        &preview_sinusoid_options,
+        progress,
+    )?;
+    let mut noisy = extra;
+    noisy.control.sensor = SensorModelConfig { seed: options.control.sensor.seed, ..options.noisy_sensor };
+    let noisy_sliding = experiment::sliding(&Body::ALL, &[Controller::ThesisCartesian], &noisy, progress)?;
     Ok(Reproduction {
         options: options.clone(),
         approach,
@@ -154,6 +212,9 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         sinusoid,
         stiffness,
         mesh,
+        preview_sliding,
+        preview_sinusoid,
+        noisy_sliding,
         wall_s: clock.elapsed().as_secs_f64(),
     })
 }
@@ -172,6 +233,9 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "seed": o.seed,
             "rate_hz": o.control.rate_hz,
             "mesh_counts": o.mesh_counts,
+            "extra_runs": o.extra_runs,
+            "preview_frequencies_hz": o.preview_frequencies_hz,
+            "noisy_sensor": { "noise_std_N": o.noisy_sensor.noise_std, "latency_steps": o.noisy_sensor.latency_steps },
         },
         "wall_s": r.wall_s,
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
@@ -179,5 +243,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
         "mesh_sweep": r.mesh,
+        "preview": { "summary": r.preview_summary(), "sliding_runs": r.preview_sliding, "sinusoid_runs": r.preview_sinusoid },
+        "noisy": { "summary": r.noisy_summary(), "runs": r.noisy_sliding },
     })
 }
