@@ -185,8 +185,11 @@ impl PreviewForceLaw {
         check("gains.kp", "finite and >= 0", kp, kp.is_finite() && kp >= 0.0)?;
         check("gains.ki", "finite and >= 0", ki, ki.is_finite() && ki >= 0.0)?;
         let w = config.filter_window as f64;
-        let expected = MovingAverage::new(config.filter_window)
-            .map_err(|_| PreviewError::BadValue { field: "filter_window", requirement: ">= 1", value: w })?;
+        let expected = MovingAverage::new(config.filter_window).map_err(|_| PreviewError::BadValue {
+            field: "filter_window",
+            requirement: ">= 1",
+            value: w,
+        })?;
         let dt = config.dt;
         check("dt", "finite and > 0", dt, dt.is_finite() && dt > 0.0)?;
         let rate = config.harmonic_rate;

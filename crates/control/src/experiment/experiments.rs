@@ -514,6 +514,12 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     let commanded = lp.commanded();
     let start_tip = lp.fk(&commanded);
     let mut z_command = start_tip[2];
+    // The contact height for the joint law's q1, q2 is where the tip *is* at the end of the
+    // approach: the commanded point lies F/K ≈ 1 cm further down the shaft, and aiming the
+    // outer joints at a point 1 cm under the path swings the shaft 5 mm sideways in one tick
+    // (13 N contact spikes on the rigid cylinder).
+    let contact = lp.read_tip();
+    let contact_z = contact[2];
     let ticks = (duration / lp.dt()).round() as usize;
     let phase = match job.kind {
         Kind::Sinusoid { phase, .. } => phase,
@@ -533,7 +539,9 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         let reading = lp.read();
         let t = reading.t - reached;
         let (target, rate) = target_at(t);
-        let xy = path.as_ref().map_or([start_tip[0], start_tip[1]], |p| p.sample(t));
+        // X and Y held where the tip is (not where the deflected command points, 3.5 mm away at
+        // q2 = −20°, which would drag the ball sideways at the first tick).
+        let xy = path.as_ref().map_or([contact[0], contact[1]], |p| p.sample(t));
         match tracking_command(
             &lp,
             &mut law,
@@ -543,7 +551,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             rate,
             target_at(t + preview_s).0,
             xy,
-            start_tip[2],
+            contact_z,
             &mut z_command,
         )
         .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
@@ -596,7 +604,15 @@ fn tracking_command(
     let law = match law {
         Law::Preview(p) => {
             let z = p.command(&input(reading.tip[2]), reading.raw, previewed);
-            let p = [xy[0], xy[1], z];
+            // The servo deflection goes along the shaft, through the tip's desired position
+            // at its read height, as in the approach: a vertical offset would make the stiff
+            // outer joints swing the shaft and shove the ball sideways (a 5 mm lateral step in
+            // one tick gave 17 N contact spikes on the cylinder). Its z part is still `u`.
+            let tip = [xy[0], xy[1], reading.tip[2]];
+            let norm = (tip[0] * tip[0] + tip[1] * tip[1] + tip[2] * tip[2]).sqrt();
+            let shaft = tip.map(|c| c / norm);
+            let along = (reading.tip[2] - z) / shaft[2].abs().max(0.1);
+            let p = [tip[0] + shaft[0] * along, tip[1] + shaft[1] * along, tip[2] + shaft[2] * along];
             return Ok((lp.ik(p)?, p));
         }
         Law::Plain(law) => law.as_mut(),
@@ -649,6 +665,13 @@ impl ControlLoop {
     /// Current joint readings.
     pub(crate) fn read_joints(&self) -> [f64; 3] {
         self.scene.arm.joint_positions(&self.state, &self.scene.model)
+    }
+
+    /// The simulated tip position in the base frame, without touching the force filter.
+    pub(crate) fn read_tip(&self) -> [f64; 3] {
+        let tip = self.scene.arm.tip_position(&self.state);
+        let p = self.scene.arm.base.to_base(&psm::kinematics::Point3::new(tip.x, tip.y, tip.z));
+        [p.x, p.y, p.z]
     }
 
     /// The joint targets now set (the last command).

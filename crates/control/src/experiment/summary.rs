@@ -176,8 +176,12 @@ enum Force {
 
 fn compare(a: &ConditionSummary, b: &ConditionSummary, force: Force) -> Comparison {
     match force {
-        Force::Filtered => compare_series(&a.condition, &b.condition, &a.error_integral_ns, &b.error_integral_ns, "filtered"),
-        Force::Raw => compare_series(&a.condition, &b.condition, &a.raw_error_integral_ns, &b.raw_error_integral_ns, "raw"),
+        Force::Filtered => {
+            compare_series(&a.condition, &b.condition, &a.error_integral_ns, &b.error_integral_ns, "filtered")
+        }
+        Force::Raw => {
+            compare_series(&a.condition, &b.condition, &a.raw_error_integral_ns, &b.raw_error_integral_ns, "raw")
+        }
     }
 }
 

@@ -60,6 +60,8 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
          Safety = aborted/penetrated/force-limit runs.\n"
     );
 
+    safety_section(&mut s, r);
+
     let sliding = r.sliding_summary();
     let _ = writeln!(s, "## Tests 1 and 2.1: sliding at 2 N (mean \\|F − F*\\|, N)\n");
     let _ = writeln!(
@@ -269,7 +271,10 @@ fn noisy_section(s: &mut String, r: &Reproduction) {
         "\n## Realistic sensor: σ = {} N per axis, {} ms latency; thesis Cartesian PI sliding at 2 N ({} runs)\n",
         o.noise_std, o.latency_steps, r.options.extra_runs
     );
-    let _ = writeln!(s, "| body | mean \\|F − F*\\| filtered (ours) | thesis (ideal AMBF sensor) | max contact force (N) | safety |");
+    let _ = writeln!(
+        s,
+        "| body | mean \\|F − F*\\| filtered (ours) | thesis (ideal AMBF sensor) | max contact force (N) | safety |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|");
     for c in &summary.conditions {
         let thesis = THESIS_SLIDING.iter().find(|t| t.body == c.body.name()).map(|t| t.cartesian_n);
@@ -283,4 +288,24 @@ fn noisy_section(s: &mut String, r: &Reproduction) {
             safety(c)
         );
     }
+}
+
+fn safety_section(s: &mut String, r: &Reproduction) {
+    let runs = r.all_runs();
+    let limit = r.options.control.force_limit;
+    let over: Vec<String> = runs
+        .iter()
+        .filter(|x| x.safety.force_limit_exceeded)
+        .map(|x| format!("{} {} {} run {}", x.experiment, x.body.name(), x.controller.name(), x.index))
+        .collect();
+    let through = runs.iter().filter(|x| x.safety.penetrated).count();
+    let max_force = runs.iter().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
+    let _ = writeln!(
+        s,
+        "## Safety\n\n{} runs: largest contact force {max_force:.2} N (limit {limit} N), {} over the limit{}, \
+         {through} with the ball through a surface.\n",
+        runs.len(),
+        over.len(),
+        if over.is_empty() { String::new() } else { format!(" ({})", over.join(", ")) }
+    );
 }

@@ -2,8 +2,8 @@
 
 use super::ReportError;
 use crate::experiment::{
-    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
-    SensorModelConfig, StiffnessSweepOptions, Summary, SweepResult, summarize,
+    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SensorModelConfig, SinusoidOptions,
+    SlidingOptions, StiffnessSweepOptions, Summary, SweepResult, summarize,
 };
 use std::time::Instant;
 
@@ -146,6 +146,19 @@ impl Reproduction {
         runs.extend(self.preview_sliding.iter().cloned());
         runs.extend(self.preview_sinusoid.iter().cloned());
         summarize("preview", &runs)
+    }
+    /// Every run of the reproduction, sweeps included.
+    pub fn all_runs(&self) -> Vec<&Run> {
+        let sweeps = self.stiffness.conditions.iter().chain(&self.mesh.conditions).flat_map(|c| c.runs.iter());
+        self.approach
+            .iter()
+            .chain(&self.sliding)
+            .chain(&self.sinusoid)
+            .chain(&self.preview_sliding)
+            .chain(&self.preview_sinusoid)
+            .chain(&self.noisy_sliding)
+            .chain(sweeps)
+            .collect()
     }
     /// Summary of the noisy-sensor sliding runs.
     pub fn noisy_summary(&self) -> Summary {
