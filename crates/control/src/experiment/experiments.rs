@@ -253,7 +253,7 @@ fn sinusoid_phase(seed: u64, index: usize) -> f64 {
     if index == 0 {
         return 0.0;
     }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_0F_5105);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_5105);
     rng.random_range(0.0..std::f64::consts::TAU)
 }
 
@@ -388,7 +388,7 @@ enum TrackingSpec<'a> {
 /// A controller's law: a plain [`ForceLaw`], or the preview law that also takes F*(t + τ).
 enum Law {
     Plain(Box<dyn ForceLaw>),
-    Preview(PreviewForceLaw),
+    Preview(Box<PreviewForceLaw>),
 }
 
 /// Preview horizon of [`Controller::Preview`] in control ticks: the command of tick k is read
@@ -418,7 +418,7 @@ fn force_law(
             harmonic_hz: frequency_hz,
             harmonic_rate: HARMONIC_RATE,
         };
-        return Ok(Law::Preview(PreviewForceLaw::new(config).map_err(ExperimentError::control)?));
+        return Ok(Law::Preview(Box::new(PreviewForceLaw::new(config).map_err(ExperimentError::control)?)));
     }
     Ok(Law::Plain(plain_force_law(body, controller, control, dt)?))
 }
