@@ -22,13 +22,14 @@ fn assert_safe(run: &Run) {
 }
 
 #[test]
-fn sliding_never_exceeds_6n_nor_penetrates_on_any_body() {
-    // Short segments keep the test quick; the hand-over at the first waypoint and the
-    // first corner, where the spikes were, are both inside 2 × 0.5 s.
-    let options = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+fn sliding_never_exceeds_6n_nor_penetrates_on_cylinder_and_sponge() {
+    // The thesis's speed (6 s per segment): at 12× that speed the thesis Cartesian law was
+    // measured to hit the cylinder at a corner with 9.8 N, so shorter segments would test
+    // another experiment. The cloth (~35 s of wall time per run) is covered by the sinusoid test.
+    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
     let controllers = [Controller::ThesisCartesian, Controller::ThesisJoint, Controller::Preview];
-    let runs = sliding(&Body::ALL, &controllers, &options, &|| {}).unwrap();
-    assert_eq!(runs.len(), 9);
+    let runs = sliding(&[Body::Cylinder, Body::Sponge], &controllers, &options, &|| {}).unwrap();
+    assert_eq!(runs.len(), 6);
     runs.iter().for_each(assert_safe);
 }
 
