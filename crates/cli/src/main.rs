@@ -29,6 +29,8 @@ enum Command {
     Experiment(commands::experiment::ExperimentArgs),
     /// Run every thesis experiment and write report.md, summary.json and PNG figures.
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Simulate a scene and stream it live to Foxglove (WebSocket on 127.0.0.1) until stopped.
+    Serve(commands::serve::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Command::Scene(args) => commands::scene::run(args, &mut stdout),
         Command::Experiment(args) => commands::experiment::run(args, &mut stdout),
         Command::Reproduce(args) => commands::reproduce::run(args, &mut stdout),
+        Command::Serve(args) => commands::serve::run(args, &mut stdout),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

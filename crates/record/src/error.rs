@@ -31,6 +31,14 @@ pub enum RecordError {
         /// What the MCAP writer reported.
         source: foxglove::FoxgloveError,
     },
+    /// The live Foxglove WebSocket server could not start (port in use, no permission).
+    #[error("{address}: cannot start the Foxglove WebSocket server: {source}")]
+    Serve {
+        /// The address it was to bind.
+        address: PathBuf,
+        /// What the server reported.
+        source: foxglove::FoxgloveError,
+    },
     /// A recording option is out of range.
     #[error("{path}: invalid option {field}: {message}")]
     Option {

@@ -40,22 +40,22 @@ pub const TIP_WRENCH_SCHEMA: &str = r##"{
 }"##;
 
 #[derive(Serialize)]
-struct Stamp {
+pub(crate) struct Stamp {
     sec: u64,
     nsec: u64,
 }
 
 impl Stamp {
-    fn of(t_ns: u64) -> Self {
+    pub(crate) fn of(t_ns: u64) -> Self {
         Self { sec: t_ns / 1_000_000_000, nsec: t_ns % 1_000_000_000 }
     }
 }
 
 #[derive(Serialize)]
-struct Xyz {
-    x: f64,
-    y: f64,
-    z: f64,
+pub(crate) struct Xyz {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) z: f64,
 }
 
 impl From<Vector> for Xyz {
@@ -148,7 +148,7 @@ impl JsonWriter {
     }
 }
 
-fn encode(bytes: &mut Vec<u8>, msg: &impl Serialize) {
+pub(crate) fn encode(bytes: &mut Vec<u8>, msg: &impl Serialize) {
     bytes.clear();
     // Writing plain numbers and strings into a Vec cannot fail; non-finite numbers become null.
     serde_json::to_writer(bytes, msg).expect("JSON into memory");

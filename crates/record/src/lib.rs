@@ -1,6 +1,6 @@
 //! MCAP recordings of probesim runs that open directly in Foxglove.
 //!
-//! A [`Recorder`] owns one file: it is created with a path and the run's [`RunMetadata`], is
+//! A [`Recorder`] owns one file (or live server): it is created with a path and the run's [`RunMetadata`], is
 //! handed the model and state after every step ([`Recorder::record`]) and decides from the
 //! simulated time what to write, and is closed with [`Recorder::finish`]. Messages are stamped
 //! with simulated time (ns since t = 0, which Foxglove shows as seconds after the Unix epoch).
@@ -12,10 +12,15 @@
 //!   plus every soft body's surface as a triangle list at its current node positions;
 //! - `/psm/joint_states` — JSON, [`JOINT_STATES_SCHEMA`] (as `sensor_msgs/JointState`);
 //! - `/psm/tip/wrench` — JSON, [`TIP_WRENCH_SCHEMA`], one message per sensed joint;
+//! - `/control/force` — JSON, [`CONTROL_FORCE_SCHEMA`], and `/control/tip` — JSON,
+//!   [`CONTROL_TIP_SCHEMA`]: one message each per control tick of an experiment
+//!   ([`Recorder::record_control`]), made on the first tick;
 //! - an MCAP metadata record `probesim` with the scene, seed, dt and probesim version.
 //!
-//! Chunks are zstd-compressed.
+//! Chunks are zstd-compressed. The same messages can go, from the same Foxglove context, to a
+//! live Foxglove WebSocket server on 127.0.0.1 instead of or as well as the file ([`Outputs`]).
 
+mod control;
 mod error;
 mod json;
 mod rate;
@@ -23,12 +28,13 @@ mod recorder;
 mod scene;
 mod stop;
 
+pub use control::{CONTROL_FORCE_SCHEMA, CONTROL_TIP_SCHEMA, ControlSample};
 pub use error::RecordError;
 pub use json::{JOINT_STATES_SCHEMA, TIP_WRENCH_SCHEMA};
 pub use rate::RateGate;
 pub use recorder::{
-    JOINT_STATES_TOPIC, METADATA_NAME, RecordOptions, RecordSummary, Recorder, RunMetadata, SCENE_TOPIC, TF_TOPIC,
-    TIP_WRENCH_TOPIC,
+    CONTROL_FORCE_TOPIC, CONTROL_TIP_TOPIC, JOINT_STATES_TOPIC, METADATA_NAME, Outputs, RecordOptions, RecordSummary,
+    Recorder, RunMetadata, SCENE_TOPIC, TF_TOPIC, TIP_WRENCH_TOPIC,
 };
 pub use scene::{SOFT_BODY_PREFIX, rigid_entity, soft_entity};
 pub use stop::StopSignal;

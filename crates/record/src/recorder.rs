@@ -7,12 +7,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use foxglove::messages::{FrameTransform, SceneEntity, SceneUpdate, Vector3};
+use foxglove::websocket::Capability;
 use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
+    WebSocketServer, WebSocketServerHandle,
 };
 use sim_core::model::{BodyId, BodyKind, JointId, SoftBodyId};
 use sim_core::{Model, State};
 
+use crate::control::{self, CONTROL_FORCE_SCHEMA, CONTROL_TIP_SCHEMA, ControlSample};
 use crate::error::RecordError;
 use crate::rate::RateGate;
 use crate::scene::{quaternion, rigid_entity, soft_entity, timestamp};
@@ -26,6 +29,10 @@ pub const SCENE_TOPIC: &str = "/scene";
 pub const JOINT_STATES_TOPIC: &str = "/psm/joint_states";
 /// Topic of the tip wrenches (JSON, [`TIP_WRENCH_SCHEMA`]).
 pub const TIP_WRENCH_TOPIC: &str = "/psm/tip/wrench";
+/// Topic of the force loop (JSON, [`CONTROL_FORCE_SCHEMA`]), one message per control tick.
+pub const CONTROL_FORCE_TOPIC: &str = "/control/force";
+/// Topic of the commanded and read tip (JSON, [`CONTROL_TIP_SCHEMA`]), one message per control tick.
+pub const CONTROL_TIP_TOPIC: &str = "/control/tip";
 /// Name of the MCAP metadata record describing the run.
 pub const METADATA_NAME: &str = "probesim";
 
@@ -74,6 +81,24 @@ pub struct RecordSummary {
     pub joint_states: u64,
     /// `/psm/tip/wrench` messages (one per tip joint and sample).
     pub tip_wrench: u64,
+    /// `/control/force` messages (one per control tick; `/control/tip` has as many).
+    pub control: u64,
+}
+
+/// Where a [`Recorder`] sends its messages: an MCAP file, a live Foxglove WebSocket server, or both.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Outputs {
+    /// MCAP file to write (replaced if it exists).
+    pub file: Option<PathBuf>,
+    /// Port of a Foxglove WebSocket server on 127.0.0.1 (0: any free port).
+    pub live_port: Option<u16>,
+}
+
+/// The `/control/*` channels, made on the first control sample: runs without a controller
+/// advertise no empty control channels.
+struct ControlChannels {
+    force: Arc<RawChannel>,
+    tip: Arc<RawChannel>,
 }
 
 /// Channels and the per-model data that is worked out on the first sample.
@@ -87,10 +112,14 @@ struct Layout {
 /// Writes one MCAP recording of a run. Dropping it without [`Recorder::finish`] still finishes
 /// the file (summary and footer), but loses the error, if any.
 pub struct Recorder {
-    path: PathBuf,
+    /// The file, or the server's address when there is no file: what errors name.
+    target: PathBuf,
+    file: Option<PathBuf>,
     // Own context: channels of two recorders (parallel tests, several jobs) never mix.
-    _context: Arc<Context>,
-    writer: McapWriterHandle<BufWriter<File>>,
+    context: Arc<Context>,
+    writer: Option<McapWriterHandle<BufWriter<File>>>,
+    server: Option<WebSocketServerHandle>,
+    control: Option<ControlChannels>,
     tf: Channel<FrameTransform>,
     scene: Channel<SceneUpdate>,
     joint_states: Arc<RawChannel>,
@@ -115,6 +144,44 @@ fn valid_hz(path: &Path, field: &'static str, hz: f64) -> Result<(), RecordError
     }
 }
 
+fn metadata_record(metadata: &RunMetadata) -> BTreeMap<String, String> {
+    let mut record = BTreeMap::new();
+    record.insert("scene".to_string(), metadata.scene.clone());
+    let files: Vec<String> = metadata.files.iter().map(|f| f.display().to_string()).collect();
+    record.insert("files".to_string(), serde_json::to_string(&files).unwrap_or_default());
+    record.insert("seed".to_string(), metadata.seed.map_or_else(|| "none".to_string(), |s| s.to_string()));
+    record.insert("dt".to_string(), metadata.dt.to_string());
+    record.insert("probesim_version".to_string(), metadata.version.clone());
+    record
+}
+
+fn mcap_writer(
+    context: &Arc<Context>,
+    path: &Path,
+    record: BTreeMap<String, String>,
+) -> Result<McapWriterHandle<BufWriter<File>>, RecordError> {
+    let file = File::create(path).map_err(|source| RecordError::Io { path: path.into(), source })?;
+    let writer = context
+        .mcap_writer_with_options(
+            McapWriteOptions::new()
+                .compression(Some(McapCompression::Zstd))
+                // zstd level 1: compression is the recorder's largest cost (perf: 5.5 % of the
+                // run at the default level 3, 2.8 % at level 1) for a 5 % larger file.
+                .compression_level(1)
+                // Single-threaded: worker threads measured no faster on a loaded 2-core machine
+                // (the stream is a few MB/min) and a recording then spawns no threads.
+                .compression_threads(0),
+        )
+        .create(BufWriter::new(file))
+        .map_err(|source| RecordError::Create { path: path.into(), source })?;
+    writer.write_metadata(METADATA_NAME, record).map_err(|source| RecordError::Write {
+        path: path.into(),
+        what: "metadata",
+        source,
+    })?;
+    Ok(writer)
+}
+
 fn json_channel(
     ctx: &Arc<Context>,
     path: &Path,
@@ -132,47 +199,60 @@ fn json_channel(
 impl Recorder {
     /// Creates (or replaces) the recording at `path` and writes the run's metadata.
     pub fn create(path: impl AsRef<Path>, metadata: &RunMetadata, options: RecordOptions) -> Result<Self, RecordError> {
-        let path = path.as_ref().to_path_buf();
-        valid_hz(&path, "--record-hz", options.scene_hz)?;
-        if let Some(hz) = options.state_hz {
-            valid_hz(&path, "state rate", hz)?;
+        let outputs = Outputs { file: Some(path.as_ref().to_path_buf()), live_port: None };
+        Self::open(&outputs, metadata, options)
+    }
+
+    /// Opens every output in `outputs` on one Foxglove context: each message goes to all of
+    /// them. The live server lists the metadata in its `serverInfo` and publishes simulated time.
+    pub fn open(outputs: &Outputs, metadata: &RunMetadata, options: RecordOptions) -> Result<Self, RecordError> {
+        let target = match (&outputs.file, outputs.live_port) {
+            (Some(file), _) => file.clone(),
+            (None, Some(port)) => PathBuf::from(format!("ws://127.0.0.1:{port}")),
+            (None, None) => PathBuf::from("(no output)"),
+        };
+        if outputs.file.is_none() && outputs.live_port.is_none() {
+            return Err(RecordError::Option {
+                path: target,
+                field: "outputs",
+                message: "give a file, a live port or both".into(),
+            });
         }
-        let file = File::create(&path).map_err(|source| RecordError::Io { path: path.clone(), source })?;
+        valid_hz(&target, "--record-hz", options.scene_hz)?;
+        if let Some(hz) = options.state_hz {
+            valid_hz(&target, "state rate", hz)?;
+        }
         let context = Context::new();
-        let writer = context
-            .mcap_writer_with_options(
-                McapWriteOptions::new()
-                    .compression(Some(McapCompression::Zstd))
-                    // zstd level 1: compression is the recorder's largest cost (perf: 5.5 % of the
-                    // run at the default level 3, 2.8 % at level 1) for a 5 % larger file.
-                    .compression_level(1)
-                    // Single-threaded: worker threads measured no faster on a loaded 2-core machine
-                    // (the stream is a few MB/min) and a recording then spawns no threads.
-                    .compression_threads(0),
-            )
-            .create(BufWriter::new(file))
-            .map_err(|source| RecordError::Create { path: path.clone(), source })?;
-        let mut record = BTreeMap::new();
-        record.insert("scene".to_string(), metadata.scene.clone());
-        let files: Vec<String> = metadata.files.iter().map(|f| f.display().to_string()).collect();
-        record.insert("files".to_string(), serde_json::to_string(&files).unwrap_or_default());
-        record.insert("seed".to_string(), metadata.seed.map_or_else(|| "none".to_string(), |s| s.to_string()));
-        record.insert("dt".to_string(), metadata.dt.to_string());
-        record.insert("probesim_version".to_string(), metadata.version.clone());
-        writer.write_metadata(METADATA_NAME, record).map_err(|source| RecordError::Write {
-            path: path.clone(),
-            what: "metadata",
-            source,
-        })?;
+        let record = metadata_record(metadata);
+        let writer = match &outputs.file {
+            Some(path) => Some(mcap_writer(&context, path, record.clone())?),
+            None => None,
+        };
+        let server = match outputs.live_port {
+            Some(port) => Some(
+                WebSocketServer::new()
+                    .context(&context)
+                    .name(format!("probesim {}", metadata.version))
+                    .bind("127.0.0.1", port)
+                    .capabilities([Capability::Time])
+                    .server_info(record.into_iter().collect())
+                    .start_blocking()
+                    .map_err(|source| RecordError::Serve { address: target.clone(), source })?,
+            ),
+            None => None,
+        };
         let tf = context.channel_builder(TF_TOPIC).build::<FrameTransform>();
         let scene = context.channel_builder(SCENE_TOPIC).build::<SceneUpdate>();
         let joint_states =
-            json_channel(&context, &path, JOINT_STATES_TOPIC, "probesim.JointState", JOINT_STATES_SCHEMA)?;
-        let tip_wrench = json_channel(&context, &path, TIP_WRENCH_TOPIC, "probesim.TipWrench", TIP_WRENCH_SCHEMA)?;
+            json_channel(&context, &target, JOINT_STATES_TOPIC, "probesim.JointState", JOINT_STATES_SCHEMA)?;
+        let tip_wrench = json_channel(&context, &target, TIP_WRENCH_TOPIC, "probesim.TipWrench", TIP_WRENCH_SCHEMA)?;
         Ok(Self {
-            path,
-            _context: context,
+            file: outputs.file.clone(),
+            target,
+            context,
             writer,
+            server,
+            control: None,
             tf,
             scene,
             joint_states,
@@ -186,9 +266,43 @@ impl Recorder {
         })
     }
 
-    /// The recording's path.
-    pub fn path(&self) -> &Path {
-        &self.path
+    /// The MCAP file, if the recorder writes one.
+    pub fn path(&self) -> Option<&Path> {
+        self.file.as_deref()
+    }
+
+    /// The live server's port (the one bound when 0 was asked for), if it serves one.
+    pub fn live_port(&self) -> Option<u16> {
+        self.server.as_ref().map(WebSocketServerHandle::port)
+    }
+
+    /// Writes the `/control/force` and `/control/tip` messages of one control tick, stamped `sample.t`.
+    pub fn record_control(&mut self, sample: &ControlSample) -> Result<(), RecordError> {
+        if self.control.is_none() {
+            let force = json_channel(
+                &self.context,
+                &self.target,
+                CONTROL_FORCE_TOPIC,
+                "probesim.ControlForce",
+                CONTROL_FORCE_SCHEMA,
+            )?;
+            let tip = json_channel(
+                &self.context,
+                &self.target,
+                CONTROL_TIP_TOPIC,
+                "probesim.ControlTip",
+                CONTROL_TIP_SCHEMA,
+            )?;
+            self.control = Some(ControlChannels { force, tip });
+        }
+        let channels = self.control.as_ref().expect("control channels were just made");
+        let t_ns = sim_time_ns(sample.t);
+        control::force(&mut self.json.bytes, sample, t_ns);
+        channels.force.log_with_meta(&self.json.bytes, PartialMetadata::with_log_time(t_ns));
+        control::tip(&mut self.json.bytes, sample, t_ns);
+        channels.tip.log_with_meta(&self.json.bytes, PartialMetadata::with_log_time(t_ns));
+        self.summary.control += 1;
+        Ok(())
     }
 
     fn layout(&mut self, model: &Model) -> &Layout {
@@ -262,14 +376,23 @@ impl Recorder {
             );
             self.scene.log_with_time(&SceneUpdate { deletions: Vec::new(), entities }, t_ns);
             self.summary.scene += 1;
+            if let Some(server) = &self.server {
+                // Live clients' clock follows simulated time, at the scene rate.
+                server.broadcast_time(t_ns);
+            }
         }
         Ok(())
     }
 
     /// Writes the summary section and footer and closes the file.
     pub fn finish(self) -> Result<RecordSummary, RecordError> {
-        let Self { path, writer, summary, .. } = self;
-        writer.close().map_err(|source| RecordError::Write { path, what: "summary and footer", source })?;
+        let Self { target, writer, server, summary, .. } = self;
+        if let Some(server) = server {
+            server.stop().wait_blocking();
+        }
+        if let Some(writer) = writer {
+            writer.close().map_err(|source| RecordError::Write { path: target, what: "summary and footer", source })?;
+        }
         Ok(summary)
     }
 }

@@ -1,5 +1,6 @@
 //! `probesim experiment`: the thesis experiments, one CSV per run and a JSON summary.
 
+use super::experiment_record::{ExperimentRecording, Selection};
 use crate::error::CliError;
 use control::experiment::{
     self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
@@ -71,7 +72,15 @@ probesim experiment sinusoid --body cloth --controller adaptive\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
 and prints the summary's path. Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
-of up to 1 cm in x and y. Use a release build for the full 10-run experiments.")]
+of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
+--record FILE writes an MCAP recording (open it in Foxglove) of ONE run: run --record-run K\n\
+(default 0) of the first condition - the first --body (cylinder, sponge, cloth), the first\n\
+controller (cartesian: the Cartesian law, not its joint baseline), the first frequency (sinusoid:\n\
+0.1 Hz), the first sweep value. Narrow --body / --controller to record another condition. The\n\
+file holds /tf, /scene, /psm/joint_states, /psm/tip/wrench and, one message per control tick\n\
+(= one CSV row), /control/force (read, filtered, target, error) and /control/tip (desired and\n\
+read x, y, z). Ctrl-C or SIGTERM stops the experiment with the recording finished (exit 130/143).\n\
+Example: probesim experiment joint --body sponge --runs 1 --segment-s 2 --record joint.mcap")]
 pub struct ExperimentArgs {
     /// The experiment.
     #[arg(value_enum)]
@@ -103,6 +112,16 @@ pub struct ExperimentArgs {
     /// Force sensor latency (physics steps of 1 ms).
     #[arg(long, default_value_t = 0)]
     latency_steps: usize,
+    /// Write an MCAP recording of one run to FILE (see below); replaced if it exists.
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    /// Which run of the first condition --record records.
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    record_run: usize,
+    /// Rate of the recording's /scene channel (Hz of simulated time); poses, joints and wrenches
+    /// are written every physics step, the control channels every control tick.
+    #[arg(long, default_value_t = 30.0, value_name = "HZ")]
+    record_hz: f64,
 }
 
 fn bodies(arg: Option<BodyArg>) -> Vec<Body> {
@@ -147,13 +166,33 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     control.sensor.noise_std = args.noise_std;
     control.sensor.latency_steps = args.latency_steps;
     control.sensor.seed = args.seed;
-    if matches!(args.name, ExperimentName::StiffnessSweep | ExperimentName::MeshSweep) {
+    let sweep = matches!(args.name, ExperimentName::StiffnessSweep | ExperimentName::MeshSweep);
+    let bodies = if sweep { vec![Body::Sponge] } else { bodies(args.body) };
+    let controllers = if sweep { vec![Controller::ThesisCartesian] } else { controllers(args.name, args.controller) };
+    let first_frequency = SinusoidOptions::default().frequencies_hz.first().copied();
+    let recording = match &args.record {
+        Some(path) => {
+            if args.record_run >= runs {
+                return Err(CliError::Usage(format!("--record-run {} must be below --runs {runs}", args.record_run)));
+            }
+            let selection = Selection {
+                body: bodies[0],
+                controller: controllers[0],
+                frequency_hz: if args.name == ExperimentName::Sinusoid { first_frequency } else { None },
+                index: args.record_run,
+            };
+            let recording = ExperimentRecording::new(path, args.name.name(), args.record_hz, selection)?;
+            control.observer = Some(recording.factory());
+            Some(recording)
+        }
+        None => None,
+    };
+    if sweep {
         let sliding =
             SlidingOptions { control, runs, seed: args.seed, segment_s: args.segment_s, ..Default::default() };
-        return run_sweep(args, sliding, out);
+        run_sweep(args, sliding, out)?;
+        return finish_recording(recording);
     }
-    let bodies = bodies(args.body);
-    let controllers = controllers(args.name, args.controller);
     let sinusoid_options = SinusoidOptions { control: control.clone(), runs, seed: args.seed, ..Default::default() };
     let total = match args.name {
         ExperimentName::Approach => bodies.len() * runs,
@@ -206,6 +245,15 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
     writeln!(out, "{}", path.display())?;
+    finish_recording(recording)
+}
+
+/// Finishes `--record`'s file and names it on stderr (stdout stays the summary's path).
+fn finish_recording(recording: Option<ExperimentRecording>) -> Result<(), CliError> {
+    if let Some(recording) = recording {
+        let path = recording.finish()?;
+        eprintln!("probesim: recording written: {}", path.display());
+    }
     Ok(())
 }
 

@@ -2,7 +2,9 @@
 
 pub mod bench;
 pub mod experiment;
+pub mod experiment_record;
 pub mod psm;
 pub mod reproduce;
 pub mod run;
 pub mod scene;
+pub mod serve;

@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sim_core::scenes;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `probesim run`.
@@ -34,19 +34,7 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
     if !args.files.is_empty() {
         return super::scene::run_files(&args.files, args.duration, &args.recording, out);
     }
-    let scene = match args.scene.as_str() {
-        "sponge" => scenes::default_sponge(),
-        "sponge-coarse" => scenes::sponge_lattice([5, 5, 3]),
-        "sponge-fine" => scenes::sponge_lattice([13, 13, 7]),
-        "cloth" => scenes::cloth(30),
-        "rigid" => scenes::rigid_only(),
-        other => {
-            return Err(CliError::Usage(format!(
-                "unknown scene `{other}` (choose sponge, sponge-coarse, sponge-fine, cloth, rigid)"
-            )));
-        }
-    }
-    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let scene = builtin_scene(&args.scene)?;
     let model = &scene.model;
     let mut state = scene.initial_state();
     let steps = (args.duration / model.dt()).round() as u64;
@@ -113,6 +101,23 @@ pub fn run(args: &RunArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
     Ok(())
 }
 
+/// The built-in scene called `name` (as `--scene` accepts it).
+pub(crate) fn builtin_scene(name: &str) -> Result<scenes::BuiltinScene, CliError> {
+    match name {
+        "sponge" => scenes::default_sponge(),
+        "sponge-coarse" => scenes::sponge_lattice([5, 5, 3]),
+        "sponge-fine" => scenes::sponge_lattice([13, 13, 7]),
+        "cloth" => scenes::cloth(30),
+        "rigid" => scenes::rigid_only(),
+        other => {
+            return Err(CliError::Usage(format!(
+                "unknown scene `{other}` (choose sponge, sponge-coarse, sponge-fine, cloth, rigid)"
+            )));
+        }
+    }
+    .map_err(|e| CliError::Runtime(e.to_string()))
+}
+
 // ---- `--record FILE`: an MCAP recording of the run (shared with `run FILE...`) ----
 
 /// Recording options of `probesim run`.
@@ -121,11 +126,11 @@ pub struct RecordArgs {
     /// Write an MCAP recording of the run to FILE (replaced if it exists); open it in Foxglove.
     /// Ctrl-C or SIGTERM then stops the run early with the file finished (exit 130 / 143).
     #[arg(long, value_name = "FILE")]
-    record: Option<PathBuf>,
+    pub(crate) record: Option<PathBuf>,
     /// Rate of the recording's /scene channel (Hz of simulated time); poses, joints and wrenches
     /// are written every step.
     #[arg(long, default_value_t = 30.0, value_name = "HZ")]
-    record_hz: f64,
+    pub(crate) record_hz: f64,
 }
 
 /// The recorder of a run, if `--record` was given, and the signal that stops it early.
@@ -161,7 +166,7 @@ impl Recording {
     /// Finishes the file; after a signal, reports it and exits with 128 + the signal number.
     pub(crate) fn finish(self, state: &sim_core::State) -> Result<(), CliError> {
         let Some((recorder, stop)) = self.0 else { return Ok(()) };
-        let path = recorder.path().to_path_buf();
+        let path = recorder.path().map(Path::to_path_buf).unwrap_or_default();
         recorder.finish().map_err(|e| CliError::Runtime(e.to_string()))?;
         if let Some(signal) = stop.received() {
             eprintln!(

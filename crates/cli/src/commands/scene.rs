@@ -44,7 +44,7 @@ pub fn run(args: &SceneArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
 }
 
 /// Parses and builds `files`; a bad file is a usage error whose message is `FILE:LINE:COL: ...`.
-fn load(files: &[PathBuf]) -> Result<(Model, SceneInfo), CliError> {
+pub(crate) fn load(files: &[PathBuf]) -> Result<(Model, SceneInfo), CliError> {
     let parsed = parse_launch(files).map_err(|e| CliError::Located(e.to_string()))?;
     build_model(&parsed).map_err(|e| CliError::Located(e.to_string()))
 }

@@ -266,7 +266,25 @@ fn loop_for(job: &Job, control: &LoopOptions, start: StartPose) -> Result<Contro
     let mut sensor = control.sensor;
     sensor.seed = sensor.seed.wrapping_add(job.seed);
     let scene = build_scene_with(job.body, &setup, sensor, &control.sponge)?;
-    ControlLoop::new(scene, control)
+    let mut lp = ControlLoop::new(scene, control)?;
+    lp.observer = control.observer.as_ref().and_then(|make| make.observer(&job.key()));
+    Ok(lp)
+}
+
+impl Job {
+    fn key(&self) -> super::run::RunKey {
+        let frequency_hz = match self.kind {
+            Kind::Sinusoid { frequency_hz } => Some(frequency_hz),
+            Kind::Approach | Kind::Sliding { .. } => None,
+        };
+        super::run::RunKey {
+            body: self.body,
+            controller: self.controller,
+            index: self.index,
+            seed: self.seed,
+            frequency_hz,
+        }
+    }
 }
 
 #[derive(Clone, Copy)]

@@ -23,7 +23,9 @@ mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
-pub use run::{Controller, LoopOptions, Row, Run, RunMetrics, Safety, SinusoidResponse};
+pub use run::{
+    Controller, LoopObserver, LoopOptions, ObserverFactory, Row, Run, RunKey, RunMetrics, Safety, SinusoidResponse,
+};
 pub use scene::{
     ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, SpongeSpec, Surface, build_scene,
     build_scene_with, compliant_insertion_gains,

@@ -58,6 +58,8 @@ pub struct LoopOptions {
     pub approach_timeout_s: f64,
     /// The sponge's lattice and material. Default the thesis sponge (9 × 9 × 5).
     pub sponge: super::scene::SpongeSpec,
+    /// Gives each run a [`LoopObserver`] (e.g. an MCAP recorder), or none. Default none.
+    pub observer: Option<ObserverFactory>,
 }
 
 impl Default for LoopOptions {
@@ -74,7 +76,65 @@ impl Default for LoopOptions {
             approach_count: 10,
             approach_timeout_s: 20.0,
             sponge: super::scene::SpongeSpec::default(),
+            observer: None,
         }
+    }
+}
+
+/// Watches a run of the control loop, e.g. to record it, without this crate knowing how.
+pub trait LoopObserver: Send {
+    /// Once per control tick, with the row just appended to the run (the tick's CSV line) and
+    /// the unfiltered sensor force (world z, N) it was filtered from; `state` is the tick's
+    /// state, before the physics advances.
+    fn tick(&mut self, model: &Model, state: &State, row: &Row, raw_force: f64);
+    /// After every physics step.
+    fn step(&mut self, model: &Model, state: &State);
+}
+
+/// Which run a control loop is about to drive: what an [`ObserverFactory`] chooses by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunKey {
+    /// Body.
+    pub body: Body,
+    /// Controller.
+    pub controller: Controller,
+    /// Index within its condition.
+    pub index: usize,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Target frequency (Hz) of a sinusoid run.
+    pub frequency_hz: Option<f64>,
+}
+
+/// Called once per run (from the run's worker thread) before it starts: the run's observer, or
+/// `None` to run unobserved.
+type MakeObserver = dyn Fn(&RunKey) -> Option<Box<dyn LoopObserver>> + Send + Sync;
+
+/// A shared [`LoopObserver`] maker; options holding it compare equal only to a clone of it.
+#[derive(Clone)]
+pub struct ObserverFactory(std::sync::Arc<MakeObserver>);
+
+impl ObserverFactory {
+    /// Wraps `make`.
+    pub fn new(make: impl Fn(&RunKey) -> Option<Box<dyn LoopObserver>> + Send + Sync + 'static) -> Self {
+        Self(std::sync::Arc::new(make))
+    }
+
+    /// The observer of run `key`, if any.
+    pub fn observer(&self, key: &RunKey) -> Option<Box<dyn LoopObserver>> {
+        (self.0)(key)
+    }
+}
+
+impl std::fmt::Debug for ObserverFactory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ObserverFactory")
+    }
+}
+
+impl PartialEq for ObserverFactory {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
     }
 }
 
@@ -182,6 +242,7 @@ pub(crate) struct ControlLoop {
     force_limit: f64,
     pub rows: Vec<Row>,
     pub safety: Safety,
+    pub observer: Option<Box<dyn LoopObserver>>,
 }
 
 impl ControlLoop {
@@ -211,6 +272,7 @@ impl ControlLoop {
             force_limit: options.force_limit,
             rows: Vec::new(),
             safety: Safety::default(),
+            observer: None,
         })
     }
 
@@ -252,12 +314,19 @@ impl ControlLoop {
             q2: reading.q[1],
             q3: reading.q[2],
         });
+        if let (Some(observer), Some(row)) = (self.observer.as_mut(), self.rows.last()) {
+            // No step since `read`: the sensor still holds the reading that was filtered.
+            observer.tick(&self.scene.model, &self.state, row, self.scene.sensor.last().z);
+        }
         self.scene.probe_limits_check(&q)?;
         self.scene.arm.set_joint_positions(&mut self.state, q)?;
         for _ in 0..self.steps_per_tick {
             step(&self.scene.model, &mut self.state)?;
             self.scene.sensor.update(&self.state);
             self.check_safety();
+            if let Some(observer) = self.observer.as_mut() {
+                observer.step(&self.scene.model, &self.state);
+            }
         }
         Ok(())
     }
