@@ -7,6 +7,10 @@ use crate::model::{BodyKind, Model};
 use crate::soft::{contact, pose_matching, solver};
 use crate::state::{State, Wrench};
 
+mod denormals;
+use denormals::StepFloatMode;
+pub use denormals::{denormals_flushed, flush_denormals};
+
 /// What a step reports besides the new state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepReport {
@@ -20,7 +24,27 @@ pub struct StepReport {
 ///
 /// On error the state is left as the failed step made it and should be discarded (recreate it
 /// with [`State::new`]): probesim never hands non-finite numbers on as if they were a result.
+///
+/// The step computes with denormals flushed to zero whatever the calling thread's
+/// floating-point mode, which it restores before returning (see [`flush_denormals`]).
 pub fn step(model: &Model, state: &mut State) -> Result<StepReport, SimError> {
+    let _mode = StepFloatMode::enter();
+    step_in_float_mode(model, state)
+}
+
+/// Advances `state` by `n` steps, stopping at the first error.
+pub fn step_n(model: &Model, state: &mut State, n: usize) -> Result<(), SimError> {
+    let _mode = StepFloatMode::enter();
+    for _ in 0..n {
+        step_in_float_mode(model, state)?;
+    }
+    Ok(())
+}
+
+/// One step; the caller holds a [`StepFloatMode`]. Never inlined so that no floating-point
+/// operation of the step can be moved across the control-word switch.
+#[inline(never)]
+fn step_in_float_mode(model: &Model, state: &mut State) -> Result<StepReport, SimError> {
     stage_inputs(model, state)?;
     let report = stage_soft(model, state);
     stage_rigid(model, state);
@@ -29,14 +53,6 @@ pub fn step(model: &Model, state: &mut State) -> Result<StepReport, SimError> {
     state.time = (state.steps + 1) as f64 * model.solver.dt;
     state.steps += 1;
     Ok(report)
-}
-
-/// Advances `state` by `n` steps, stopping at the first error.
-pub fn step_n(model: &Model, state: &mut State, n: usize) -> Result<(), SimError> {
-    for _ in 0..n {
-        step(model, state)?;
-    }
-    Ok(())
 }
 
 /// Joint targets → rapier motor targets; kinematic targets → next kinematic poses.
@@ -194,10 +210,27 @@ fn motion_problem(finite_position: bool, v: Vector, limit: f64) -> Option<String
     }
 }
 
+/// Whether every node is finite and below the speed limit: a branch-free scan (the common case
+/// of every step), leaving the search for the offending node to [`motion_problem`].
+fn soft_motion_ok(positions: &[Vector], velocities: &[Vector], limit: f64) -> bool {
+    let limit2 = limit * limit;
+    let mut ok = true;
+    for (x, v) in positions.iter().zip(velocities) {
+        // x − x is 0 for finite x and NaN for ±∞ and NaN; NaN fails every comparison, so a
+        // non-finite speed fails `<=` as well.
+        let finite_x = (*x - *x).length_squared() == 0.0;
+        ok &= finite_x & (v.length_squared() <= limit2);
+    }
+    ok
+}
+
 /// Non-finite or exploding values end the step with an error naming the body and node.
 fn stage_guard(model: &Model, state: &State) -> Result<(), SimError> {
     let limit = model.solver.max_speed;
     for (sm, ss) in model.soft_bodies.iter().zip(&state.soft) {
+        if soft_motion_ok(&ss.positions, &ss.velocities, limit) {
+            continue;
+        }
         for (i, (x, v)) in ss.positions.iter().zip(&ss.velocities).enumerate() {
             if let Some(quantity) = motion_problem(x.is_finite(), *v, limit) {
                 let body = format!("soft body \"{}\"", sm.desc.name);

@@ -35,7 +35,8 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
     if cfg!(debug_assertions) {
         eprintln!("probesim bench: warning: this is a debug build; timings are not representative (use --release)");
     }
-    flush_denormals();
+    // The step flushes denormals itself; the timing loop around it should compute the same way.
+    sim_core::step::flush_denormals();
     let scenes = all_scenes().map_err(|e| CliError::Runtime(e.to_string()))?;
     for scene in scenes.iter().filter(|s| args.scene.as_ref().is_none_or(|f| s.name.contains(f.as_str()))) {
         let model = &scene.model;
@@ -60,16 +61,4 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
         writeln!(out, "{line}")?;
     }
     Ok(())
-}
-
-/// Sets the x86 FTZ/DAZ flags: denormal floats (decaying velocities in rapier's joint solver)
-/// otherwise cost ~100 cycles per operation.
-#[allow(unsafe_code, deprecated)]
-pub fn flush_denormals() {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: only changes how this thread rounds denormal results to zero.
-    unsafe {
-        use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
-        _mm_setcsr(_mm_getcsr() | 0x8040);
-    }
 }

@@ -11,16 +11,19 @@ use crate::model::SoftBodyModel;
 /// iterative extraction ("A robust method to extract the rotational part of deformations",
 /// 2016), warm-started from the previous frame so a few iterations suffice.
 pub(crate) fn update_frame(model: &SoftBodyModel, state: &mut SoftState) {
-    let com = state.center_of_mass(model);
     // A = Σ m (x − c) rᵀ = Σ m x rᵀ − c (Σ m r)ᵀ, and Σ m r = 0 about the rest centre of mass,
-    // so the centre drops out of the accumulation.
+    // so the centre drops out of the accumulation and the centre of mass (Σ m x / M, summed in
+    // the same order as `SoftState::center_of_mass`) comes out of the same pass.
     let (mut c0, mut c1, mut c2) = (Vector::ZERO, Vector::ZERO, Vector::ZERO);
+    let mut moment = Vector::ZERO;
     for ((x, r), m) in state.positions.iter().zip(&model.rest_relative).zip(&model.desc.masses) {
         let d = *x * *m;
+        moment += d;
         c0 += d * r.x;
         c1 += d * r.y;
         c2 += d * r.z;
     }
+    let com = moment / model.total_mass;
     let a = Matrix::from_cols(c0, c1, c2);
     let mut q = state.frame_rotation;
     for _ in 0..8 {

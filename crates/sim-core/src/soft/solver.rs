@@ -3,7 +3,7 @@
 
 use super::SoftState;
 use crate::math::Vector;
-use crate::model::{LinkStiffness, SoftBodyModel};
+use crate::model::{Link, LinkStiffness, SoftBodyModel};
 
 /// Explicit velocity update and position prediction; remembers the start-of-step positions.
 pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vector, dt: f64) {
@@ -19,7 +19,10 @@ pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vec
             *v = Vector::ZERO;
         }
     }
-    lambdas.fill(0.0);
+    // Only XPBD links carry multipliers; Bullet-mode links never read them.
+    if model.desc.stiffness == LinkStiffness::Physical {
+        lambdas.fill(0.0);
+    }
 }
 
 /// Velocity-level link solve (Bullet's `VSolve_Links`), run `viterations` times before the
@@ -55,18 +58,7 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
 pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
     let x = &mut state.positions;
     match model.desc.stiffness {
-        LinkStiffness::Bullet => {
-            // Bullet's PSolve_Links: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST,
-            // node i moving by k·w_i·d; the link carries kLST·w_i/(wa + wb) precomputed.
-            for l in &model.links {
-                let (a, b) = (l.a as usize, l.b as usize);
-                let d = x[b] - x[a];
-                let len2 = d.length_squared();
-                let k = (l.rest2 - len2) / (l.rest2 + len2);
-                x[a] -= d * (k * l.gain_a);
-                x[b] += d * (k * l.gain_b);
-            }
-        }
+        LinkStiffness::Bullet => solve_bullet_links(&model.links, x),
         LinkStiffness::Physical => {
             let w = &model.inv_mass;
             let inv_dt2 = 1.0 / (dt * dt);
@@ -88,6 +80,28 @@ pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64)
             }
         }
     }
+}
+
+/// Bullet's PSolve_Links over all links in their (coloured) order.
+fn solve_bullet_links(links: &[Link], x: &mut [Vector]) {
+    for l in links {
+        solve_bullet_link(l, x);
+    }
+}
+
+/// One Bullet link: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST, node i moving by
+/// k·w_i·d; the link carries kLST·w_i/(wa + wb) precomputed.
+#[inline(always)]
+fn solve_bullet_link(l: &Link, x: &mut [Vector]) {
+    let (a, b) = (l.a as usize, l.b as usize);
+    // Both ends are read before either is written: a link never joins a node to itself
+    // (validation rejects zero rest length), so this is Bullet's update.
+    let (xa, xb) = (x[a], x[b]);
+    let d = xb - xa;
+    let len2 = d.length_squared();
+    let k = (l.rest2 - len2) / (l.rest2 + len2);
+    x[a] = xa - d * (k * l.gain_a);
+    x[b] = xb + d * (k * l.gain_b);
 }
 
 /// Velocities from the position change, with Bullet's kDP damping: v = (x − q)/dt · (1 − kDP).
