@@ -101,17 +101,18 @@ mod tests {
     }
 
     /// Runs `steps` steps of the small sponge press on a fresh thread whose caller-side MXCSR is
-    /// `caller_csr`, returning the state hash.
+    /// `caller_csr` while stepping, returning the state hash. The model and the initial state
+    /// are built in the default mode first: building them is not part of the step.
     #[cfg(target_arch = "x86_64")]
     fn sponge_hash_with_caller_mode(caller_csr: u32, steps: usize) -> u64 {
         std::thread::spawn(move || {
+            let scene = crate::scenes::sponge_lattice([5, 5, 3]).unwrap();
+            let mut state = scene.initial_state();
             // SAFETY: all exceptions stay masked (0x1F80 bits are set by every caller below).
             #[allow(deprecated)]
             unsafe {
                 std::arch::x86_64::_mm_setcsr(caller_csr)
             };
-            let scene = crate::scenes::sponge_lattice([5, 5, 3]).unwrap();
-            let mut state = scene.initial_state();
             crate::step::step_n(&scene.model, &mut state, steps).unwrap();
             for _ in 0..steps {
                 crate::step::step(&scene.model, &mut state).unwrap();
