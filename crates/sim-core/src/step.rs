@@ -216,10 +216,8 @@ fn soft_motion_ok(positions: &[Vector], velocities: &[Vector], limit: f64) -> bo
     let limit2 = limit * limit;
     let mut ok = true;
     for (x, v) in positions.iter().zip(velocities) {
-        // x − x is 0 for finite x and NaN for ±∞ and NaN; NaN fails every comparison, so a
-        // non-finite speed fails `<=` as well.
-        let finite_x = (*x - *x).length_squared() == 0.0;
-        ok &= finite_x & (v.length_squared() <= limit2);
+        // NaN fails every comparison, so a non-finite speed fails `<=` as well.
+        ok &= x.is_finite() & (v.length_squared() <= limit2);
     }
     ok
 }
