@@ -5,6 +5,7 @@
 
 pub mod adaptive;
 pub mod approach;
+pub mod env;
 pub mod experiment;
 pub mod filter;
 pub mod force_law;
