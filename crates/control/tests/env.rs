@@ -130,7 +130,8 @@ fn holding_still_is_truncated_at_max_episode_steps() {
         assert!(!r.terminated, "thesis gains must not be unsafe: {:?}", r.info);
         assert_eq!(r.truncated, k == 25);
         assert_eq!(r.info.episode_step, k);
-        // Thesis PI at a = 0 keeps the force near F* = 2 N: the reward is its error alone
+        // Thesis PI at a = 0 keeps the force near F* = 2 N while sliding at 2.5 cm/s (its start
+        // transient peaks near 0.7 N over F*): the reward is its error alone
         // (no action change) and well under the 2 N that losing contact would cost.
         assert_eq!(r.info.reward_terms.action_rate, 0.0);
         assert!(r.reward > -1.0, "tick {k}: reward {}", r.reward);

@@ -45,8 +45,9 @@ pub enum ActionMode {
     /// `d = 1`: the commanded tip height moves by `−max_dz·a` per tick (a > 0 presses).
     /// The agent is the force controller.
     Position,
-    /// `d = 2`: the thesis Cartesian PI (`Z = Z_read − PI(F* − F)`, Table G.1 sponge gains)
-    /// runs with `kp = kp₀·gain_scale^a₀`, `ki = ki₀·gain_scale^a₁`: the agent tunes it.
+    /// `d = 2`: the thesis Cartesian PI (`Z = Z_read − δ − PI(F* − F)`, Table G.1 sponge
+    /// gains) runs with `kp = kp₀·gain_scale^a₀`, `ki = ki₀·gain_scale^a₁`: the agent tunes
+    /// it. δ is the insertion deflection at the end of the approach (a bumpless start).
     Gains,
 }
 
@@ -96,9 +97,12 @@ pub struct ProbeForceEnvConfig {
     /// Largest PI gain factor in gains mode (> 1): a = ±1 scales a gain by `gain_scale^±1`.
     /// Default 4.
     pub gain_scale: f64,
-    /// Start and end of the slide, (x, y) offsets (m) from the sponge's centre; the tip moves
-    /// linearly from start to end over `max_episode_steps` ticks. Default (−4 cm, 0) → (4 cm, 0).
+    /// Start and end of the slide, (x, y) offsets (m) from the sponge's centre. Default
+    /// (−4 cm, 0) → (4 cm, 0).
     pub path: [[f64; 2]; 2],
+    /// Speed of the commanded tip along the path (m/s); it stops at the end. Default 2.5 cm/s
+    /// (the 8 cm path in 3.2 s, about the thesis path's 2.2 cm/s).
+    pub slide_speed: f64,
     /// Weight of the action-rate penalty `−w·Σ(aₖ − aₖ₋₁)²` (N per unit²). Default 0.1.
     pub action_rate_weight: f64,
     /// Reward added on the terminating tick (≤ 0). Default −100: worse than any full episode of
@@ -110,7 +114,9 @@ pub struct ProbeForceEnvConfig {
     pub insertion_stiffness: f64,
     /// Moving-average window on the sensed force (ticks). Default 10 (thesis).
     pub filter_window: usize,
-    /// Insertion step of the approach inside `reset` (m per tick). Default 0.2 mm.
+    /// Insertion step of the approach inside `reset` (m per tick). Default 0.1 mm, as the
+    /// experiments: 0.02 N per tick through the 200 N/m insertion, small enough that the
+    /// bang-bang approach settles inside its ±0.1 N band despite the filter lag.
     pub approach_step: f64,
 }
 
@@ -130,11 +136,12 @@ impl Default for ProbeForceEnvConfig {
             max_dz: 5e-4,
             gain_scale: 4.0,
             path: [[-0.04, 0.0], [0.04, 0.0]],
+            slide_speed: 0.025,
             action_rate_weight: 0.1,
             termination_penalty: -100.0,
             insertion_stiffness: 200.0,
             filter_window: 10,
-            approach_step: 2e-4,
+            approach_step: 1e-4,
         }
     }
 }
@@ -177,6 +184,9 @@ impl ProbeForceEnvConfig {
                 "path",
                 format!("offsets must be finite and within ±{PATH_HALF_EXTENT} m, got {:?}", self.path),
             ));
+        }
+        if !(self.slide_speed.is_finite() && self.slide_speed >= 0.0) {
+            return Err(EnvError::invalid("slide_speed", format!("must be finite and >= 0, got {}", self.slide_speed)));
         }
         if !(self.action_rate_weight.is_finite() && self.action_rate_weight >= 0.0) {
             return Err(EnvError::invalid("action_rate_weight", "must be finite and >= 0"));

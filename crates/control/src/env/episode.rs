@@ -23,8 +23,8 @@ const START_GAP: f64 = 0.002;
 /// Approach band half-width (N) and ticks inside it, as the experiments use.
 const APPROACH_TOLERANCE: f64 = 0.1;
 const APPROACH_COUNT: u32 = 10;
-/// Longest approach (s): from 2 mm above, at 0.2 mm per tick, 2 N through the 200 N/m
-/// insertion takes ~1.1 s; four times that is a failure, not a slow tissue.
+/// Longest approach (s): from 2 mm above, at 0.1 mm per tick, 2 N through the 200 N/m
+/// insertion takes ~1.2 s plus settling; four times that is a failure, not a slow tissue.
 const APPROACH_TIMEOUT_S: f64 = 5.0;
 
 /// The tissue, sensor and task of one episode, drawn from the configured ranges.
@@ -138,7 +138,6 @@ pub struct StepResult {
 }
 
 /// The force-control environment; see the [module documentation](super).
-#[derive(Debug, Clone)]
 pub struct ProbeForceEnv {
     config: ProbeForceEnvConfig,
     obs_low: Vec<f32>,
@@ -147,7 +146,6 @@ pub struct ProbeForceEnv {
     episode: Option<Episode>,
 }
 
-#[derive(Debug, Clone)]
 struct Episode {
     scene: Scene,
     state: State,
@@ -160,6 +158,9 @@ struct Episode {
     tip_z: f64,
     tip_vz: f64,
     z_command: f64,
+    /// Read minus commanded tip height at the end of the approach (m): the insertion's
+    /// deflection that holds the target force, kept by the gains-mode law.
+    press_offset: f64,
     pid: Option<Pid>,
     previous_action: Vec<f64>,
     done: bool,
@@ -205,7 +206,7 @@ impl ProbeForceEnv {
             sensor_seed: self.rng.next_u64(),
         };
         let (episode, info) = Episode::start(c, params)?;
-        let obs = self.observe(&episode);
+        let obs = observe_episode(&episode, &self.obs_low, &self.obs_high);
         self.episode = Some(episode);
         Ok((obs, info))
     }
@@ -229,21 +230,30 @@ impl ProbeForceEnv {
         let terminated = info.termination.is_some();
         let truncated = !terminated && episode.step >= self.config.max_episode_steps;
         episode.done = terminated || truncated;
-        let episode = &*episode;
-        let obs = self.observe(episode);
+        let obs = observe_episode(episode, &self.obs_low, &self.obs_high);
         Ok(StepResult { obs, reward: terms.total(), terminated, truncated, info })
     }
 
-    fn observe(&self, e: &Episode) -> Vec<f32> {
-        let readings = Readings {
-            force: e.force,
-            target: e.params.target_force,
-            tip_height: e.tip_z + RCM_ABOVE_SURFACE - PROBE_RADIUS,
-            tip_vz: e.tip_vz,
-            previous_action: &e.previous_action,
-        };
-        observe(&readings, &self.obs_low, &self.obs_high)
+}
+
+impl std::fmt::Debug for ProbeForceEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ProbeForceEnv")
+            .field("config", &self.config)
+            .field("episode", &self.episode.as_ref().map(|e| (e.params, e.step, e.done)))
+            .finish()
     }
+}
+
+fn observe_episode(e: &Episode, low: &[f32], high: &[f32]) -> Vec<f32> {
+    let readings = Readings {
+        force: e.force,
+        target: e.params.target_force,
+        tip_height: e.tip_z + RCM_ABOVE_SURFACE - PROBE_RADIUS,
+        tip_vz: e.tip_vz,
+        previous_action: &e.previous_action,
+    };
+    observe(&readings, low, high)
 }
 
 fn draw(rng: &mut ChaCha8Rng, range: Range) -> f64 {
@@ -309,6 +319,7 @@ impl Episode {
             tip_z: 0.0,
             tip_vz: 0.0,
             z_command: 0.0,
+            press_offset: 0.0,
             pid,
             previous_action: vec![0.0; action_dim],
             done: false,
@@ -317,6 +328,7 @@ impl Episode {
         let ticks = e.approach(c)?;
         let commanded = e.commanded();
         e.z_command = e.probe.fk(&commanded).z;
+        e.press_offset = e.tip_z - e.z_command;
         let info = ResetInfo { params, approach_ticks: ticks, approach_time_s: e.state.time() };
         Ok((e, info))
     }
@@ -347,7 +359,13 @@ impl Episode {
             let command = approach.step(self.force);
             match command.state {
                 ApproachState::Reached => return Ok(ticks),
-                ApproachState::Failed(why) => return Err(failed(format!("{why:?}"))),
+                ApproachState::Failed(why) => {
+                    let height = self.tip_z + RCM_ABOVE_SURFACE - PROBE_RADIUS;
+                    return Err(failed(format!(
+                        "{why:?} after {ticks} ticks, filtered force {:.3} N, ball {height:.4} m above the top",
+                        self.force
+                    )));
+                }
                 _ => {}
             }
             let q = [q[0], q[1], command.length];
@@ -364,9 +382,11 @@ impl Episode {
     fn tick(&mut self, c: &ProbeForceEnvConfig, action: &[f64]) -> (RewardTerms, StepInfo) {
         let dt = self.steps_per_tick as f64 * self.scene.model.dt();
         self.step += 1;
-        let progress = f64::from(self.step) / f64::from(c.max_episode_steps);
         let [cx, cy] = PATH_CENTRE;
         let [[x0, y0], [x1, y1]] = c.path;
+        let length = (x1 - x0).hypot(y1 - y0);
+        let travelled = c.slide_speed * f64::from(self.step) * dt;
+        let progress = if length > 0.0 { (travelled / length).min(1.0) } else { 0.0 };
         let xy = [cx + x0 + progress * (x1 - x0), cy + y0 + progress * (y1 - y0)];
         let target = self.params.target_force;
         let mut gains = None;
@@ -377,8 +397,10 @@ impl Episode {
                 // Gains from finite actions and a validated scale are finite: set_gains cannot fail.
                 let _ = pid.set_gains(PidGains::pi(g[0], g[1]));
                 gains = Some(g);
-                // Thesis Fig. 4.21 on base z (pointing away from the tissue): Z = Z_read − PI(e).
-                self.z_command = self.tip_z - pid.update(target, self.force);
+                // Thesis Fig. 4.21 on base z (pointing away from the tissue): Z = Z_read − PI(e),
+                // started bumpless: the approach's deflection stays as an offset, so the first
+                // tick does not drop the force to zero while the integral rebuilds it.
+                self.z_command = self.tip_z - self.press_offset - pid.update(target, self.force);
             }
             _ => self.z_command -= c.max_dz * action[0],
         }

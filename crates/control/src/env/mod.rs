@@ -11,8 +11,8 @@
 //!   in `reset` keeps every env step a decision that matters and the observation's meaning
 //!   fixed; the approach's duration is reported in [`ResetInfo`].
 //! * **Steps**: one env step is one control tick (10 physics steps of 1 ms at 100 Hz), while
-//!   the tip slides linearly along [`ProbeForceEnvConfig::path`] on the sponge's top, reaching
-//!   its end at `max_episode_steps`.
+//!   the tip slides along [`ProbeForceEnvConfig::path`] on the sponge's top at
+//!   [`ProbeForceEnvConfig::slide_speed`], stopping at its end.
 //! * **Reward** `= −|F − F*| + action-rate + termination` terms, each in [`RewardTerms`]; F is
 //!   the ground-truth contact force (world z, averaged over the tick's physics steps): the task
 //!   is the force on the tissue, while the agent sees only the noisy filtered sensor.

@@ -24,7 +24,7 @@ pub enum VecStep {
 }
 
 /// A batch of [`ProbeForceEnv`] with one configuration.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct VecProbeForceEnv {
     envs: Vec<ProbeForceEnv>,
     needs_reset: Vec<bool>,
@@ -36,8 +36,8 @@ impl VecProbeForceEnv {
         if n == 0 {
             return Err(EnvError::invalid("num_envs", "must be >= 1"));
         }
-        let env = ProbeForceEnv::new(config)?;
-        Ok(Self { envs: vec![env; n], needs_reset: vec![true; n] })
+        let envs = (0..n).map(|_| ProbeForceEnv::new(config.clone())).collect::<Result<_, _>>()?;
+        Ok(Self { envs, needs_reset: vec![true; n] })
     }
 
     /// Number of sub-environments.
