@@ -6,7 +6,7 @@
 
 use crate::errors::{guard, invalid_argument, sim_error};
 use control::env::{EnvError, ProbeForceEnv, ProbeForceEnvConfig, ResetInfo, StepInfo, VecProbeForceEnv, VecStep};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -18,7 +18,9 @@ SHORT = dict(max_episode_steps=20)
 
 @pytest.mark.parametrize("mode", ["position", "gains"])
 def test_check_env_passes_without_warnings(mode: str) -> None:
-    env = ProbeForceEnv(mode=mode, **SHORT)
+    # Through gymnasium.make so that the env has a spec (the checker then also tests the
+    # render modes and spec-based determinism); checked unwrapped, as check_env asks.
+    env = gym.make(ENV_ID, mode=mode).unwrapped
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env, skip_render_check=False)

@@ -203,7 +203,8 @@ impl ProbeForceEnv {
             k_mt: draw(&mut self.rng, c.k_mt),
             friction: draw(&mut self.rng, c.friction),
             noise_std: draw(&mut self.rng, c.noise_std),
-            sensor_seed: self.rng.next_u64(),
+            // 63 bits, so that it fits a signed 64-bit integer (numpy's int64 in Python infos).
+            sensor_seed: self.rng.next_u64() >> 1,
         };
         let (episode, info) = Episode::start(c, params)?;
         let obs = observe_episode(&episode, &self.obs_low, &self.obs_high);
