@@ -1,5 +1,10 @@
 """Learning sanity check: a numpy-only cross-entropy method over the PI gains lowers the mean
-force error on randomised tissue within a few iterations, compared with the thesis gains.
+force error on randomised tissue within a few iterations, compared with its initial gains.
+
+The search starts from a sluggish controller, the thesis gains divided by 4 (a = (-1, -1)):
+the thesis gains themselves are already close to the best constant gains on this task
+(measured on 4 tissues, mean |F - F*| 0.040 N at a = (0, 0) against 0.041-0.30 N elsewhere
+on a 5 x 3 grid of a), so starting there would leave nothing to learn.
 
 The policy is a constant action in mode "gains": (a0, a1) scales the thesis sponge PI as
 kp = kp0 * 4**a0, ki = ki0 * 4**a1. Its cost is the mean |F - F*| per tick of an episode (a
@@ -16,7 +21,7 @@ import numpy as np
 from probesim.envs import ProbeForceEnv
 
 EPISODE_TICKS = 120
-ITERATIONS = 3
+ITERATIONS = 5
 POPULATION = 6
 ELITE = 2
 SEEDS_PER_CANDIDATE = 2
@@ -45,7 +50,8 @@ def cost(env: ProbeForceEnv, action: np.ndarray, seeds: list[int]) -> np.ndarray
 def test_cross_entropy_over_pi_gains_lowers_the_force_error() -> None:
     env = ProbeForceEnv(mode="gains", max_episode_steps=EPISODE_TICKS)
     rng = np.random.default_rng(0)
-    mean, std = np.zeros(2), np.full(2, 0.5)
+    initial_action = np.array([-1.0, -1.0])
+    mean, std = initial_action.copy(), np.full(2, 0.5)
     for iteration in range(ITERATIONS):
         seeds = [100 * iteration + k for k in range(SEEDS_PER_CANDIDATE)]
         candidates = np.clip(mean + std * rng.standard_normal((POPULATION, 2)), -1.0, 1.0)
@@ -55,14 +61,15 @@ def test_cross_entropy_over_pi_gains_lowers_the_force_error() -> None:
         mean, std = elite.mean(axis=0), np.maximum(elite.std(axis=0), 0.1)
         print(f"iteration {iteration}: best cost {costs.min():.4f} N, mean action {mean}")
 
-    initial = cost(env, np.zeros(2), HELD_OUT_SEEDS)
+    initial = cost(env, initial_action, HELD_OUT_SEEDS)
     learned = cost(env, mean, HELD_OUT_SEEDS)
     gain = initial - learned  # paired by tissue seed
     standard_error = gain.std(ddof=1) / np.sqrt(len(gain))
-    print(f"held-out mean |F - F*|: thesis gains {initial.mean():.4f} N, learned {learned.mean():.4f} N")
+    print(f"held-out mean |F - F*|: initial gains {initial.mean():.4f} N, learned {learned.mean():.4f} N")
     print(f"paired improvement {gain.mean():.4f} +- {standard_error:.4f} N (standard error)")
     # A real improvement: three standard errors of the paired difference above zero (a chance
     # result of that size has probability ~0.5 % under a t(7) null) ...
     assert gain.mean() > 3.0 * standard_error
-    # ... and one that matters: at least 15 % of the thesis gains' error.
+    # ... and one that matters: at least 15 % of the initial gains' error (measured: 0.055 N
+    # -> 0.041 N, 25 %, 11 standard errors; the best constant gains reach ~0.040 N).
     assert learned.mean() < 0.85 * initial.mean()
