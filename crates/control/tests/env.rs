@@ -68,7 +68,8 @@ fn observations_stay_in_their_bounds_under_random_actions() {
                 assert!(low[i] <= *v && *v <= high[i], "entry {i} = {v} outside [{}, {}]", low[i], high[i]);
             }
             x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let a: Vec<f64> = (0..env.action_dim()).map(|j| ((x >> (20 + 8 * j)) % 2001) as f64 / 1000.0 - 1.0).collect();
+            let a: Vec<f64> =
+                (0..env.action_dim()).map(|j| ((x >> (20 + 8 * j)) % 2001) as f64 / 1000.0 - 1.0).collect();
             let r = env.step(&a).unwrap();
             obs = r.obs;
             if r.terminated || r.truncated {

@@ -234,7 +234,6 @@ impl ProbeForceEnv {
         let obs = observe_episode(episode, &self.obs_low, &self.obs_high);
         Ok(StepResult { obs, reward: terms.total(), terminated, truncated, info })
     }
-
 }
 
 impl std::fmt::Debug for ProbeForceEnv {
@@ -297,7 +296,8 @@ impl Episode {
                 format!("must divide the {:.0} Hz physics rate into whole steps, got {}", 1.0 / dt, c.control_rate_hz),
             ));
         }
-        let filter = MovingAverage::new(c.filter_window).map_err(|e| EnvError::invalid("filter_window", e.to_string()))?;
+        let filter =
+            MovingAverage::new(c.filter_window).map_err(|e| EnvError::invalid("filter_window", e.to_string()))?;
         let state = State::new(&scene.model);
         let action_dim = c.mode.action_dim();
         let pid = match c.mode {

@@ -35,7 +35,7 @@ mod vector;
 
 pub use config::{ActionMode, ProbeForceEnvConfig, Range};
 pub use episode::{EpisodeParams, ProbeForceEnv, ResetInfo, RewardTerms, StepInfo, StepResult, Termination};
-pub use observation::{OBS_FORCE_MAX, OBS_TIP_Z_MAX, OBS_TIP_VZ_MAX, observation_bounds, observation_dim};
+pub use observation::{OBS_FORCE_MAX, OBS_TIP_VZ_MAX, OBS_TIP_Z_MAX, observation_bounds, observation_dim};
 pub use vector::{VecProbeForceEnv, VecStep};
 
 /// Why an environment could not be built, reset or stepped. Messages name the field or stage.
