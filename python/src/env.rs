@@ -74,6 +74,13 @@ fn step_info<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
+/// `(obs, info)` of a reset.
+type ResetOut<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>);
+/// `(obs, reward, terminated, truncated, info)` of a step.
+type StepOut<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>);
+/// `(obs (n, d), [info])` of a vector reset.
+type VecResetOut<'py> = (Bound<'py, PyArray2<f32>>, Vec<Bound<'py, PyDict>>);
+
 /// One force-control environment (the core of `probesim.envs.ProbeForceEnv`).
 #[pyclass(module = "probesim._probesim")]
 pub struct ProbeForceEnvCore {
@@ -117,11 +124,7 @@ impl ProbeForceEnvCore {
 
     /// Starts an episode: `(obs, info)`. `seed=None` continues the random stream.
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(
-        &mut self,
-        py: Python<'py>,
-        seed: Option<u64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<ResetOut<'py>> {
         guard("ProbeForceEnvCore.reset", || {
             let inner = &mut self.inner;
             let (obs, info) = py.detach(|| inner.reset(seed)).map_err(|e| env_error(py, e))?;
@@ -130,12 +133,7 @@ impl ProbeForceEnvCore {
     }
 
     /// One control tick: `(obs, reward, terminated, truncated, info)`.
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    fn step<'py>(&mut self, py: Python<'py>, action: PyReadonlyArray1<'py, f64>) -> PyResult<StepOut<'py>> {
         guard("ProbeForceEnvCore.step", || {
             let action = action.as_slice().map_err(|e| invalid_argument(py, format!("action: {e}")))?.to_vec();
             let inner = &mut self.inner;
@@ -185,11 +183,7 @@ impl VecProbeForceEnvCore {
 
     /// Resets all: `(obs (n, d), [info])`; sub-environment `i` gets `seed + i`.
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(
-        &mut self,
-        py: Python<'py>,
-        seed: Option<u64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Vec<Bound<'py, PyDict>>)> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<VecResetOut<'py>> {
         guard("VecProbeForceEnvCore.reset", || {
             let inner = &mut self.inner;
             let out = py.detach(|| inner.reset(seed)).map_err(|e| env_error(py, e))?;
