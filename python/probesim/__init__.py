@@ -12,6 +12,8 @@ an AMBF-client-style API::
 Submodules: :mod:`probesim.psm` (kinematics), :mod:`probesim.experiments` (thesis experiments).
 """
 
+import importlib.util
+
 from probesim import experiments, psm
 from probesim._probesim import (
     InvalidArgument,
@@ -42,3 +44,11 @@ __all__ = [
     "experiments",
     "psm",
 ]
+
+# The Gymnasium environment is optional: with gymnasium installed, importing probesim registers
+# probesim/ProbeForce-v0 so that gymnasium.make works without a further import.
+if importlib.util.find_spec("gymnasium") is not None:
+    from probesim import envs  # noqa: F401
+
+    __all__.append("envs")
+

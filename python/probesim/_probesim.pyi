@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension ``probesim._probesim``."""
 
 from os import PathLike
-from typing import Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +27,8 @@ __all__ = [
     "probe_jacobian",
     "psm_limits",
     "run_experiment",
+    "ProbeForceEnvCore",
+    "VecProbeForceEnvCore",
 ]
 
 __version__: str
@@ -136,3 +138,28 @@ def run_experiment(
     noise_std: float = 0.0,
     latency_steps: int = 0,
 ) -> Tuple[str, str, List[Dict[str, _F64]]]: ...
+
+_F32 = npt.NDArray[np.float32]
+_Bool = npt.NDArray[np.bool_]
+
+@final
+class ProbeForceEnvCore:
+    def __new__(cls, config_json: str) -> ProbeForceEnvCore: ...
+    @property
+    def action_dim(self) -> int: ...
+    @property
+    def obs_low(self) -> _F32: ...
+    @property
+    def obs_high(self) -> _F32: ...
+    @property
+    def config_json(self) -> str: ...
+    def reset(self, seed: Optional[int] = None) -> Tuple[_F32, Dict[str, Any]]: ...
+    def step(self, action: _F64) -> Tuple[_F32, float, bool, bool, Dict[str, Any]]: ...
+
+@final
+class VecProbeForceEnvCore:
+    def __new__(cls, num_envs: int, config_json: str) -> VecProbeForceEnvCore: ...
+    @property
+    def num_envs(self) -> int: ...
+    def reset(self, seed: Optional[int] = None) -> Tuple[_F32, List[Dict[str, Any]]]: ...
+    def step(self, actions: _F64) -> Tuple[_F32, _F64, _Bool, _Bool, List[Dict[str, Any]], _Bool]: ...

@@ -53,7 +53,7 @@ impl Recording {
     pub fn finish(mut self) -> Result<PathBuf, record::RecordError> {
         match self.recorder.take() {
             Some(r) => {
-                let path = r.path().to_path_buf();
+                let path = r.path().map(|p| p.to_path_buf()).unwrap_or_default();
                 r.finish()?;
                 Ok(path)
             }
