@@ -53,8 +53,10 @@ fn main() {
     let wall = start.elapsed().as_secs_f64();
     let force = scene.probe.map_or(0.0, |p| state.contact_force(p).z);
     let height = scene.probe.map_or(0.0, |p| state.body_pose(p).translation.z);
+    let soft_force = scene.probe.zip(scene.soft).map_or(0.0, |(p, s)| state.contact_force_from_soft(p, s).z);
     println!(
-        "{name}: {steps} steps in {wall:.3} s = {:.0} steps/s; probe force {force:?} N at z {height:.5} m; hash {:016x}",
+        "{name}: {steps} steps in {wall:.3} s = {:.0} steps/s; probe force {force:?} N \
+         ({soft_force:.4} N from the soft body) at z {height:.5} m; hash {:016x}",
         steps as f64 / wall,
         state.hash()
     );

@@ -51,6 +51,7 @@ impl State {
         buffers.nodes.reserve(model.num_nodes() * 2 + 16);
         buffers.faces.reserve(model.soft_bodies.iter().map(|s| s.desc.triangles.len()).sum::<usize>() / 4 + 16);
         buffers.colliders.reserve(model.bodies.iter().map(|b| b.colliders.len()).sum());
+        buffers.node_flags.reserve(model.soft_bodies.iter().map(|s| s.num_nodes()).max().unwrap_or(0));
         Self {
             time: 0.0,
             steps: 0,

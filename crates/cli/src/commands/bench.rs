@@ -48,6 +48,10 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
             .map_err(|e| CliError::Runtime(format!("{}: {e}", scene.name)))?;
         let wall = start.elapsed().as_secs_f64();
         let force = scene.probe.map(|p| state.contact_force(p).z);
+        // How much of the press the soft body carries, and where the probe is: a probe that
+        // slipped through onto the table reads ~0 N here and a height of one probe radius.
+        let soft_force = scene.probe.zip(scene.soft).map(|(p, s)| state.contact_force_from_soft(p, s).z);
+        let probe_z = scene.probe.map(|p| state.body_pose(p).translation.z);
         let line = serde_json::json!({
             "scene": scene.name,
             "nodes": model.num_nodes(),
@@ -57,6 +61,8 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> Result<(), CliErro
             "steps_per_s": args.steps as f64 / wall,
             "realtime_factor": args.steps as f64 * model.dt() / wall,
             "probe_force_n": force,
+            "soft_force_n": soft_force,
+            "probe_z_m": probe_z,
         });
         writeln!(out, "{line}")?;
     }

@@ -74,6 +74,27 @@ pub(crate) struct ContactBuffers {
     pub colliders: Vec<ColliderSnapshot>,
     pub nodes: Vec<NodeContact>,
     pub faces: Vec<FaceContact>,
+    /// Per node, which sides of a sphere's reach box it lies within (see [`slab_flags`]).
+    pub node_flags: Vec<u8>,
+}
+
+/// All six slab bits set: the node is within the reach box on every side.
+const ALL_SLABS: u8 = 0b11_1111;
+
+/// Per node, six bits: bit k (k = axis) is set when `x[k] − r ≤ center[k]`, bit 3 + k when
+/// `x[k] + r ≥ center[k]`.
+///
+/// A triangle's bounding box grown by r holds `center` exactly when, on every axis, some vertex
+/// passes each of the two tests, i.e. when the OR of its vertices' flags is [`ALL_SLABS`].
+/// Rounding is monotonic, so `min(xᵢ) − r = min(xᵢ − r)` bit for bit: the test culls exactly the
+/// triangles the per-triangle box test did, at one byte per vertex instead of nine loads.
+fn slab_flags(positions: &[Vector], center: Vector, r: f64, out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(positions.iter().map(|x| {
+        let below = (*x - r).cmple(center).bitmask() as u8;
+        let above = (*x + r).cmpge(center).bitmask() as u8;
+        below | (above << 3)
+    }));
 }
 
 /// Captures collider poses, bounds and velocities at the start of the step.
@@ -107,7 +128,7 @@ pub(crate) fn detect(
     buffers: &mut ContactBuffers,
     dt: f64,
 ) {
-    let ContactBuffers { colliders, nodes, faces } = buffers;
+    let ContactBuffers { colliders, nodes, faces, node_flags } = buffers;
     nodes.clear();
     faces.clear();
     let margin = model.desc.margin;
@@ -211,13 +232,13 @@ pub(crate) fn detect(
             let start = snap.pose.translation;
             let center = start + snap.linvel * dt;
             let r = radius + margin + max_motion + snap.linvel.length() * dt;
+            slab_flags(&state.positions, center, r, node_flags);
             for tri in &model.desc.triangles {
-                let [a, b, c] = tri.map(|i| state.positions[i as usize]);
-                let tmin = a.min(b).min(c);
-                let tmax = a.max(b).max(c);
-                if (tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any() {
+                let [fa, fb, fc] = tri.map(|i| node_flags.get(i as usize).copied().unwrap_or(0));
+                if fa | fb | fc != ALL_SLABS {
                     continue;
                 }
+                let [a, b, c] = tri.map(|i| state.positions[i as usize]);
                 let (q, _) = closest_on_triangle(center, a, b, c);
                 if (q - center).length() < r {
                     // The side is decided at the start of the step, so a sphere that crossed the
@@ -249,7 +270,7 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut 
     let margin = model.desc.margin;
     let x = &mut state.positions;
     let q = &state.previous;
-    let ContactBuffers { colliders, nodes, faces } = buffers;
+    let ContactBuffers { colliders, nodes, faces, .. } = buffers;
     for c in nodes.iter_mut() {
         let i = c.node as usize;
         let snap = &mut colliders[c.collider as usize];
@@ -405,4 +426,45 @@ pub(crate) fn closest_on_triangle(p: Vector, a: Vector, b: Vector, c: Vector) ->
     let v = vb * denom;
     let w = vc * denom;
     (a + ab * v + ac * w, [1.0 - v - w, v, w])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-triangle box test the slab flags replace.
+    fn box_test_keeps(a: Vector, b: Vector, c: Vector, center: Vector, r: f64) -> bool {
+        let tmin = a.min(b).min(c);
+        let tmax = a.max(b).max(c);
+        !((tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any())
+    }
+
+    #[test]
+    fn slab_flags_keep_exactly_the_triangles_the_box_test_keeps() {
+        // Coordinates on a coarse grid make ties (vertex exactly on the reach box) common, which
+        // is where a differently rounded test would disagree.
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            ((seed % 41) as f64 - 20.0) * 0.0025
+        };
+        let positions: Vec<Vector> = (0..300).map(|_| Vector::new(next(), next(), next())).collect();
+        let mut flags = Vec::new();
+        let (mut kept, mut culled) = (0, 0);
+        for _ in 0..50 {
+            let center = Vector::new(next(), next(), next());
+            let r = 0.0075 + next().abs();
+            slab_flags(&positions, center, r, &mut flags);
+            for (x, f) in positions.chunks_exact(3).zip(flags.chunks_exact(3)) {
+                let keeps = f[0] | f[1] | f[2] == ALL_SLABS;
+                let (a, b, c) = (x[0], x[1], x[2]);
+                assert_eq!(keeps, box_test_keeps(a, b, c, center, r), "{a} {b} {c} vs {center} r {r}");
+                if keeps { kept += 1 } else { culled += 1 }
+            }
+        }
+        // Both outcomes must occur, or the comparison above proved nothing.
+        assert!(kept > 100 && culled > 100, "kept {kept}, culled {culled}");
+    }
 }
