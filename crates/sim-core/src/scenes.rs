@@ -82,10 +82,13 @@ pub fn sponge_lattice(counts: [usize; 3]) -> Result<BuiltinScene, ModelError> {
 
 /// A 30 × 30 cm cloth of n × n nodes pinned at its four corners, with the probe pressing its
 /// centre at 2 N.
+///
+/// Mass and Bullet settings are the thesis cloth's (`cloth_default.yaml`: 1 kg, kLST 0.1,
+/// kDP 0.8, kMT 0.0008, piterations 2), so the benchmark times what AMBF users run.
 pub fn cloth(n: usize) -> Result<BuiltinScene, ModelError> {
     let mut b = ModelBuilder::new();
-    let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [n, n], 0.05)
-        .material(SoftMaterial { k_lst: 1.0, k_dp: 0.01, piterations: 4, ..SoftMaterial::default() });
+    let cloth = SoftBodyDesc::cloth("cloth", Vector::new(0.0, 0.0, 0.1), 0.3, 0.3, [n, n], 1.0)
+        .material(SoftMaterial { k_lst: 0.1, k_dp: 0.8, k_mt: 0.0008, piterations: 2, ..SoftMaterial::default() });
     let soft = b.add_soft_body(cloth);
     let probe = probe(&mut b, Vector::new(0.004, 0.003, 0.1 + PROBE_RADIUS + 0.002));
     Ok(BuiltinScene {

@@ -51,3 +51,30 @@ fn probe_rests_on_medium_lattice_not_on_table() {
 fn probe_rests_on_fine_lattice_not_on_table() {
     assert_probe_rests_on_soft_body([13, 13, 7]);
 }
+
+#[test]
+fn probe_rests_on_benchmark_cloth_without_passing_through() {
+    let scene = scenes::cloth(30).expect("scene");
+    let (probe, soft) = (scene.probe.expect("probe"), scene.soft.expect("cloth"));
+    let pins: Vec<usize> = (0..900).filter(|&i| scene.model.soft_bodies[0].desc.masses[i] == 0.0).collect();
+    assert_eq!(pins.len(), 4, "the cloth is pinned at its four corners");
+    let mut state = scene.initial_state();
+    sim_core::step::step_n(&scene.model, &mut state, 3000).expect("steps");
+    let positions = &state.soft_body(soft).positions;
+    for &p in &pins {
+        assert_eq!(positions[p], scene.model.soft_bodies[0].desc.nodes[p], "pin {p} moved");
+    }
+    let tip = state.body_pose(probe).translation;
+    // Not through: every cloth node within the probe's footprint lies below its centre.
+    let under = positions.iter().filter(|p| (p.x - tip.x).hypot(p.y - tip.y) < PROBE_RADIUS);
+    let mut count = 0;
+    for p in under {
+        count += 1;
+        assert!(p.z < tip.z, "cloth node {p:?} above probe centre {tip:?}: the probe passed through");
+    }
+    assert!(count > 0, "no cloth node under the probe at {tip:?}");
+    // After 3 s of an overdamped cloth (kDP 0.8) the probe is at rest: the cloth alone carries
+    // the 2 N press to 2 %.
+    let f = state.contact_force_from_soft(probe, soft).z;
+    assert!((f - scene.press_force).abs() < 0.02 * scene.press_force, "cloth pushes the probe with {f} N");
+}
