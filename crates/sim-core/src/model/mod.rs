@@ -32,12 +32,15 @@ pub struct SolverParams {
     pub dt: f64,
     /// Gravity (m/s², world frame). Default (0, 0, −9.81): Z is up.
     pub gravity: Vector,
-    /// Rapier substeps (its `num_solver_iterations`). Default 8.
+    /// Rapier substeps (its `num_solver_iterations`). Default 4: every rigid validation (free
+    /// fall, m·g to 0.5 %, ≤ 0.5 mm under 5 N) and arm-sensor test holds at 4 as at 8, and the
+    /// rigid stage costs half as much.
     pub rigid_substeps: usize,
     /// Natural frequency of rapier's contact softness (Hz). Default 1000 Hz (rapier's is 30 Hz):
     /// the contact then behaves as a spring m·ω², so a 1 g body pushed at 5 N sinks
-    /// 5 / (0.001·(2π·1000)²) ≈ 0.13 mm instead of centimetres. ω·h = 0.79 at 8 substeps of
-    /// 1 ms, inside rapier's stable range.
+    /// 5 / (0.001·(2π·1000)²) ≈ 0.13 mm instead of centimetres. ω·h = 1.57 at 4 substeps of
+    /// 1 ms: below the substep Nyquist limit (π) that validation enforces, and rapier's soft
+    /// contacts are solved implicitly.
     pub contact_frequency: f64,
     /// Any soft node or rigid body faster than this (m/s) means the simulation exploded.
     pub max_speed: f64,
@@ -48,7 +51,7 @@ impl Default for SolverParams {
         Self {
             dt: 0.001,
             gravity: Vector::new(0.0, 0.0, -9.81),
-            rigid_substeps: 8,
+            rigid_substeps: 4,
             contact_frequency: 1000.0,
             max_speed: 100.0,
         }
