@@ -63,13 +63,28 @@ fn probe(b: &mut ModelBuilder, at: Vector) -> BodyId {
     probe
 }
 
+/// Node count up to which a 0.1 kg thesis-sponge lattice holds the 2 N probe with Bullet's
+/// default single position iteration (9 × 9 × 5 = 405 nodes of 0.25 g).
+const SINGLE_ITERATION_MAX_NODES: usize = 405;
+
 /// The thesis sponge (10 × 10 × 5 cm, 0.1 kg, Bullet settings of `sponge_default.yaml`) as an
 /// nx × ny × nz lattice on a table, with the probe pressing its centre at 2 N.
+///
+/// Bullet's link stiffness scales with node mass (a position-based node contact carries
+/// m·Δx/dt²), so finer lattices of the same body are softer. Above 405 nodes the default
+/// `piterations` 1 no longer holds the probe: on 13 × 13 × 7 (85 mg nodes) the surface wraps
+/// around the ball and it ends on the table, and with 2 it still sinks through (soft-body force
+/// −0.15 N after 1.5 s, measured); 3 carry the press (tests/probe_support.rs). Those lattices
+/// get 3 iterations, the fewest that hold the probe.
 pub fn sponge_lattice(counts: [usize; 3]) -> Result<BuiltinScene, ModelError> {
     let mut b = ModelBuilder::new();
     table(&mut b);
     let spec = LatticeSpec { min_corner: Vector::new(-0.05, -0.05, 0.0), size: Vector::new(0.1, 0.1, 0.05), counts };
-    let soft = b.add_soft_body(SoftBodyDesc::lattice_bullet("sponge", spec, 0.1, SoftMaterial::thesis_sponge()));
+    let mut material = SoftMaterial::thesis_sponge();
+    if counts.iter().product::<usize>() > SINGLE_ITERATION_MAX_NODES {
+        material.piterations = 3;
+    }
+    let soft = b.add_soft_body(SoftBodyDesc::lattice_bullet("sponge", spec, 0.1, material));
     let probe = probe(&mut b, Vector::new(0.0, 0.0, 0.05 + PROBE_RADIUS + 0.002));
     Ok(BuiltinScene {
         name: format!("sponge_{}x{}x{}", counts[0], counts[1], counts[2]),

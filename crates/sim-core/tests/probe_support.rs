@@ -42,12 +42,9 @@ fn probe_rests_on_medium_lattice_not_on_table() {
     assert_probe_rests_on_soft_body([9, 9, 5]);
 }
 
-/// Known failure (see the perf3 report): with Bullet's piterations 1 the 13×13×7 lattice's
-/// 85 mg nodes give way under the 2 N point load (a single PBD node contact carries
-/// m·Δx/dt², so it needs Δx ≈ 2.4 cm per step), the surface wraps around the probe and closes
-/// over it, and the probe ends on the table. piterations 2 or 4 soft substeps hold it.
+/// The 13 × 13 × 7 lattice's 85 mg nodes give way under the 2 N point load with Bullet's single
+/// position iteration (the probe ended on the table); the scene uses 3 iterations for it.
 #[test]
-#[ignore = "known bug: the probe sinks through the 13x13x7 lattice onto the table"]
 fn probe_rests_on_fine_lattice_not_on_table() {
     assert_probe_rests_on_soft_body([13, 13, 7]);
 }
