@@ -24,6 +24,21 @@
 //!
 //! `K̂` is the servo stiffness along the press coordinate, from the plant's parameters.
 //!
+//! # Inverse contact dynamics (soft bodies)
+//! `F = K·u` needs the tip to be still. On a soft body it is not: the read-plus-`u` command
+//! makes the servo spring a force source `K·u` on the moving stage (mass `m`, servo damping
+//! `D` on the joint velocity), which the contact (local stiffness `k = dF/dx`) resists:
+//! `m ẍ + D ẋ + F(x) = K·u`. The depth that gives the target is `x*(t) = F⁻¹(F*(t))`, so
+//! `ẋ* = Ḟ*/k` and `ẍ* ≈ F̈*/k`, and the command that makes the force follow the target is
+//!
+//! `K·u_ff = F* + (D/k̂)·Ḟ* + (m/k̂)·F̈*`,
+//!
+//! with `k̂` estimated online by recursive least squares on the increments of the unfiltered
+//! force and the read press coordinate (the same sensor as the thesis PI). On the pinned cloth
+//! (`k ≈ 100 N/m` at 2 N, `m = 0.226 kg`, `D = 13.4 N·s/m`) the two terms are 3.4 and 1.8
+//! times the 5 Hz target's amplitude: without them the force follows the target with a gain
+//! of about 0.3, 100° late. On the rigid cylinder `k̂` is large and they vanish.
+//!
 //! # Harmonic correction (periodic targets)
 //! At 5 Hz the arm is not a pure spring: with the shaft pitched the stiff outer joints share
 //! the load, the ball slides, soft bodies add mass and damping, so the force's gain and phase
@@ -39,6 +54,7 @@
 //! unbiased. Averaged over a period the ω-component of the error decays by `(1 − rate)` per
 //! tick.
 
+use crate::adaptive::{RlsConfig, StiffnessEstimator};
 use crate::filter::MovingAverage;
 use crate::force_law::ForceLawInput;
 use crate::pid::PidGains;
@@ -58,6 +74,9 @@ pub enum PreviewError {
         /// The rejected value.
         value: f64,
     },
+    /// The contact-stiffness estimator rejected its configuration.
+    #[error("preview force law: field `contact_dynamics.estimator`: {0}")]
+    Estimator(String),
 }
 
 /// Configuration of the [`PreviewForceLaw`].
@@ -80,6 +99,38 @@ pub struct PreviewConfig {
     pub harmonic_hz: Option<f64>,
     /// Fraction of the harmonic error removed per tick, in (0, 0.5).
     pub harmonic_rate: f64,
+    /// The stage's dynamics for the inverse contact model; `None` feeds `F*/K̂` only.
+    pub contact_dynamics: Option<ContactDynamics>,
+}
+
+/// Dynamics of the servo stage pressing on the contact (see the module documentation).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContactDynamics {
+    /// Moving mass of the stage along the press coordinate (kg), ≥ 0.
+    pub mass: f64,
+    /// Servo damping on the stage velocity (N·s/m), ≥ 0.
+    pub damping: f64,
+    /// Online estimator of the local contact stiffness `k = dF/dx`; its `min_stiffness`
+    /// bounds the inverse model's terms.
+    pub estimator: RlsConfig,
+}
+
+/// The target and its first two time derivatives at the preview time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TargetPreview {
+    /// F*(t + τ) (N).
+    pub force: f64,
+    /// dF*/dt at t + τ (N/s).
+    pub rate: f64,
+    /// d²F*/dt² at t + τ (N/s²).
+    pub acceleration: f64,
+}
+
+impl TargetPreview {
+    /// A target held constant at `force`.
+    pub fn constant(force: f64) -> Self {
+        Self { force, rate: 0.0, acceleration: 0.0 }
+    }
 }
 
 /// The harmonic correction's state (see the module documentation).
@@ -130,6 +181,12 @@ impl Harmonic {
         self.shaping[0] * phase.cos() - self.shaping[1] * phase.sin()
     }
 
+    /// d/dt of [`Self::offset`] (per second, with the tick `dt`).
+    fn offset_rate(&self, ahead: f64, dt: f64) -> f64 {
+        let phase = self.omega_dt * (self.tick as f64 + ahead);
+        -(self.omega_dt / dt) * (self.shaping[0] * phase.sin() + self.shaping[1] * phase.cos())
+    }
+
     /// The complex response H at ω from shaped reference to force, its magnitude held in
     /// [0.2, 5] so that one bad estimate cannot make a step 5× too large.
     fn response(&self) -> [f64; 2] {
@@ -170,6 +227,7 @@ pub struct PreviewForceLaw {
     expected: MovingAverage,
     integral: f64,
     harmonic: Option<Harmonic>,
+    stiffness: Option<StiffnessEstimator>,
 }
 
 impl PreviewForceLaw {
@@ -201,7 +259,29 @@ impl PreviewForceLaw {
             }
             None => None,
         };
-        Ok(Self { config, expected, integral: 0.0, harmonic })
+        let stiffness = match &config.contact_dynamics {
+            Some(c) => {
+                check("contact_dynamics.mass", "finite and >= 0", c.mass, c.mass.is_finite() && c.mass >= 0.0)?;
+                let d = c.damping;
+                check("contact_dynamics.damping", "finite and >= 0", d, d.is_finite() && d >= 0.0)?;
+                Some(StiffnessEstimator::new(c.estimator.clone()).map_err(|e| PreviewError::Estimator(e.to_string()))?)
+            }
+            None => None,
+        };
+        Ok(Self { config, expected, integral: 0.0, harmonic, stiffness })
+    }
+
+    /// Feeds one earlier (read coordinate, unfiltered force) sample to the stiffness estimate
+    /// without commanding anything, e.g. the ticks of the approach that preceded this law.
+    pub fn observe_contact(&mut self, read_coordinate: f64, raw_force: f64) {
+        if let Some(estimator) = &mut self.stiffness {
+            estimator.observe(self.config.press_direction * read_coordinate, raw_force);
+        }
+    }
+
+    /// The current contact-stiffness estimate k̂ (N/m), if the inverse model is on.
+    pub fn stiffness_estimate(&self) -> Option<f64> {
+        self.stiffness.as_ref().map(StiffnessEstimator::stiffness)
     }
 
     /// The configuration.
@@ -211,19 +291,29 @@ impl PreviewForceLaw {
 
     /// Commanded coordinate for this tick. `input.target_force` is F* at the time the force
     /// was read, `input.measured_force` the filtered force, `raw_force` the unfiltered one
-    /// (used by the harmonic correction only), `previewed_target` F*(t + τ).
-    pub fn command(&mut self, input: &ForceLawInput, raw_force: f64, previewed_target: f64) -> f64 {
-        let (mut now, mut ahead) = (input.target_force, previewed_target);
+    /// (used by the harmonic correction and the stiffness estimate), `previewed` F* at t + τ
+    /// with its derivatives.
+    pub fn command(&mut self, input: &ForceLawInput, raw_force: f64, previewed: TargetPreview) -> f64 {
+        let (mut now, mut ahead) = (input.target_force, previewed);
+        let dt = self.config.dt;
         if let Some(h) = &mut self.harmonic {
             // The loop (feed-forward + PI) follows the shaped reference F* + Re{C e^{iωt}}.
+            let lead = self.config.preview_s / dt;
             now += h.offset(0.0);
-            ahead += h.offset(self.config.preview_s / self.config.dt);
+            ahead.force += h.offset(lead);
+            ahead.rate += h.offset_rate(lead, dt);
+            ahead.acceleration -= (h.omega_dt / dt).powi(2) * h.offset(lead);
             h.learn(now, raw_force, input.target_force);
         }
         let expected = self.expected.update(now);
         let error = expected - input.measured_force;
         self.integral += self.config.gains.ki * error;
-        let u = ahead / self.config.servo_stiffness + self.config.gains.kp * error + self.integral;
+        let mut feed_forward = ahead.force;
+        if let (Some(estimator), Some(c)) = (&mut self.stiffness, &self.config.contact_dynamics) {
+            let k = estimator.observe(self.config.press_direction * input.read_coordinate, raw_force);
+            feed_forward += (c.damping * ahead.rate + c.mass * ahead.acceleration) / k;
+        }
+        let u = feed_forward / self.config.servo_stiffness + self.config.gains.kp * error + self.integral;
         input.read_coordinate + self.config.press_direction * u
     }
 
@@ -233,6 +323,9 @@ impl PreviewForceLaw {
         self.expected.reset();
         if let Some(f) = self.config.harmonic_hz {
             self.harmonic = Some(Harmonic::new(f, self.config.dt, self.config.harmonic_rate));
+        }
+        if let Some(estimator) = &mut self.stiffness {
+            estimator.reset();
         }
     }
 }
@@ -256,6 +349,7 @@ mod tests {
             dt: 0.01,
             harmonic_hz: None,
             harmonic_rate: 0.02,
+            contact_dynamics: None,
         }
     }
 
@@ -309,7 +403,7 @@ mod tests {
     #[test]
     fn preview_tracks_5hz_where_thesis_pi_cannot() {
         let mut preview = PreviewForceLaw::new(config(0.01)).unwrap();
-        let preview_error = track(&mut |i, r, p| preview.command(i, r, p), 200.0);
+        let preview_error = track(&mut |i, r, p| preview.command(i, r, TargetPreview::constant(p)), 200.0);
         let mut thesis = HybridForceLaw::thesis(ThesisBody::Cylinder, 1.0).unwrap();
         let thesis_error = track(&mut |i, _, _| thesis.command(i), 200.0);
         // With the exact plant model and one tick of preview the force equals the target at
@@ -324,9 +418,9 @@ mod tests {
     fn feedback_keeps_error_small_under_stiffness_mismatch() {
         // The plant is 20 % stiffer than the model.
         let mut open = PreviewForceLaw::new(PreviewConfig { gains: PidGains::pi(0.0, 0.0), ..config(0.01) }).unwrap();
-        let open_error = track(&mut |i, r, p| open.command(i, r, p), 240.0);
+        let open_error = track(&mut |i, r, p| open.command(i, r, TargetPreview::constant(p)), 240.0);
         let mut closed = PreviewForceLaw::new(config(0.01)).unwrap();
-        let closed_error = track(&mut |i, r, p| closed.command(i, r, p), 240.0);
+        let closed_error = track(&mut |i, r, p| closed.command(i, r, TargetPreview::constant(p)), 240.0);
         // Open loop: F = 1.2·F*, so |F − F*| = 0.2·F*, mean 0.2·2 = 0.4 N.
         assert!((open_error - 0.4).abs() < 0.01, "open {open_error}");
         // The integral removes the 0.4 N offset, most of the open-loop error; what remains is
@@ -341,9 +435,9 @@ mod tests {
         // one-tick preview assumes): feed-forward + PI alone miss the sinusoid badly.
         let plain = |c: PreviewConfig| PreviewForceLaw::new(c).unwrap();
         let mut without = plain(config(0.01));
-        let without_error = track_lagged(&mut |i, r, p| without.command(i, r, p), 320.0, 3);
+        let without_error = track_lagged(&mut |i, r, p| without.command(i, r, TargetPreview::constant(p)), 320.0, 3);
         let mut with = plain(PreviewConfig { harmonic_hz: Some(5.0), ..config(0.01) });
-        let with_error = track_lagged(&mut |i, r, p| with.command(i, r, p), 320.0, 3);
+        let with_error = track_lagged(&mut |i, r, p| with.command(i, r, TargetPreview::constant(p)), 320.0, 3);
         // Error phasor of the plain law: |1 − 1.6 e^{−i·36°}|·0.5 N ≈ 0.47 N amplitude less
         // what the PI recovers; the learned correction removes it within ~1/rate = 50 ticks
         // (of the 200 measured after the first 2 s, the decay is long finished).

@@ -9,7 +9,7 @@ use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
 use crate::metrics::{frequency_response, tracking_metrics};
 use crate::pid::{AntiWindup, IntegralForm, PidConfig};
-use crate::preview::{PreviewConfig, PreviewForceLaw};
+use crate::preview::{ContactDynamics, PreviewConfig, PreviewForceLaw, TargetPreview};
 use crate::trajectory::{LinearSegments, Trajectory};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -413,10 +413,19 @@ enum Law {
 /// back at tick k + 1, so F* one tick ahead is what that command must produce.
 pub const PREVIEW_TICKS: f64 = 1.0;
 
-/// The force law of a controller, on the loop's period.
-/// Fraction of the harmonic error [`Controller::Preview`] removes per tick: 0.02 learns in
-/// ~50 ticks (0.5 s, 2.5 periods at 5 Hz) while averaging the sensor noise over as many.
-pub const HARMONIC_RATE: f64 = 0.02;
+/// Fraction of the harmonic error [`Controller::Preview`] removes per tick: 0.01 learns in
+/// ~100 ticks (1 s, 5 periods at 5 Hz). Measured at 5 Hz (3 runs per body): 0.02 learns the
+/// cylinder's residual faster (0.008–0.014 N) but its resonator skirt excites the cloth's
+/// ~2 Hz contact mode; 0.005 is slower on the cylinder (0.025–0.029 N) and no better on
+/// the cloth.
+pub const HARMONIC_RATE: f64 = 0.01;
+
+/// [`Controller::Preview`]'s PI gains as a fraction of Table G.1's. With the inverse contact
+/// model the PI only trims offsets (gravity, surface height); at the full thesis gains it rings
+/// at ~1.7 Hz on the cloth once the feed-forward moves the tip (0.3 N for a second after the
+/// start, mean 0.09–0.13 N at 5 Hz), at 0.5 and 0.3 of them it does not (0.06–0.07 N without
+/// the harmonic correction).
+pub const PREVIEW_PI_SCALE: f64 = 0.5;
 
 fn force_law(
     body: Body,
@@ -431,15 +440,42 @@ fn force_law(
             servo_stiffness: control.insertion_stiffness,
             preview_s: PREVIEW_TICKS * dt,
             filter_window: control.filter_window,
-            gains: body.thesis_body().pi_gains(),
+            gains: {
+                let thesis = body.thesis_body().pi_gains();
+                crate::pid::PidGains::pi(PREVIEW_PI_SCALE * thesis.kp, PREVIEW_PI_SCALE * thesis.ki)
+            },
             dt,
             harmonic_hz: frequency_hz,
             harmonic_rate: HARMONIC_RATE,
+            contact_dynamics: Some(contact_dynamics(control)),
         };
         return Ok(Law::Preview(Box::new(PreviewForceLaw::new(config).map_err(ExperimentError::control)?)));
     }
     Ok(Law::Plain(plain_force_law(body, controller, control, dt)?))
 }
+
+/// The insertion stage's dynamics for [`Controller::Preview`]'s inverse contact model: the
+/// moving mass and damping of [`compliant_insertion_gains`].
+fn contact_dynamics(control: &LoopOptions) -> ContactDynamics {
+    let insertion = compliant_insertion_gains(control.insertion_stiffness)[2];
+    let mut estimator = RlsConfig::with_initial_stiffness(CONTACT_STIFFNESS_PRIOR);
+    estimator.min_excitation = CONTACT_MIN_EXCITATION_M;
+    estimator.min_stiffness = CONTACT_MIN_STIFFNESS;
+    ContactDynamics { mass: psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS, damping: insertion.damping, estimator }
+}
+
+/// Prior of the preview law's contact stiffness (N/m): stiff, so that until the tip moves
+/// the inverse model's terms are negligible (the rigid cylinder's case).
+pub const CONTACT_STIFFNESS_PRIOR: f64 = 1.0e4;
+
+/// Smallest tip motion per tick that updates the stiffness estimate (m): 10 µm, above the
+/// micrometre jitter of a tip resting on a rigid body, below the ~1 mm per tick the tip moves
+/// on the cloth at 5 Hz.
+pub const CONTACT_MIN_EXCITATION_M: f64 = 1.0e-5;
+
+/// Lower bound of the stiffness estimate (N/m): a third of the softest contact measured (the
+/// pinned cloth at 1.5 N), so one bad increment cannot inflate the model's terms unboundedly.
+pub const CONTACT_MIN_STIFFNESS: f64 = 30.0;
 
 fn plain_force_law(
     body: Body,
@@ -525,8 +561,15 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         None => None,
     };
     let mut law = force_law(job.body, job.controller, control, lp.dt(), frequency)?;
-    let preview_s = match &law {
-        Law::Preview(p) => p.config().preview_s,
+    let preview_s = match &mut law {
+        Law::Preview(p) => {
+            // The approach pressed the tip into the body with the same sensor: its ticks give
+            // the contact stiffness at the target before the first command.
+            for row in &lp.rows {
+                p.observe_contact(row.z_read, row.f_raw);
+            }
+            p.config().preview_s
+        }
         Law::Plain(_) => 0.0,
     };
     let commanded = lp.commanded();
@@ -543,20 +586,24 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         Kind::Sinusoid { phase, .. } => phase,
         _ => 0.0,
     };
-    let target_at = |t: f64| -> (f64, f64) {
+    let target_at = |t: f64| -> TargetPreview {
         match spec {
-            TrackingSpec::Sliding(o) => (o.target_force, 0.0),
+            TrackingSpec::Sliding(o) => TargetPreview::constant(o.target_force),
             TrackingSpec::Sinusoid(o) => {
                 let w = 2.0 * std::f64::consts::PI * frequency.unwrap_or(1.0);
                 let a = w * t + phase;
-                (o.offset_n + o.amplitude_n * a.sin(), o.amplitude_n * w * a.cos())
+                TargetPreview {
+                    force: o.offset_n + o.amplitude_n * a.sin(),
+                    rate: o.amplitude_n * w * a.cos(),
+                    acceleration: -o.amplitude_n * w * w * a.sin(),
+                }
             }
         }
     };
     for _ in 0..ticks {
         let reading = lp.read();
         let t = reading.t - reached;
-        let (target, rate) = target_at(t);
+        let TargetPreview { force: target, rate, .. } = target_at(t);
         // X and Y held where the tip is (not where the deflected command points, 3.5 mm away at
         // q2 = −20°, which would drag the ball sideways at the first tick).
         let xy = path.as_ref().map_or([contact[0], contact[1]], |p| p.sample(t));
@@ -567,7 +614,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             &reading,
             target,
             rate,
-            target_at(t + preview_s).0,
+            target_at(t + preview_s),
             xy,
             contact_z,
             &mut z_command,
@@ -608,7 +655,7 @@ fn tracking_command(
     reading: &Reading,
     target: f64,
     rate: f64,
-    previewed: f64,
+    previewed: TargetPreview,
     xy: [f64; 2],
     contact_z: f64,
     z_command: &mut f64,
