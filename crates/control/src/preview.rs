@@ -14,13 +14,15 @@
 //! `u = F*(t + τ)/K̂ + kp·e_m + ki·Σ e_m`
 //!
 //! feeds the target forward, previewed by the plant delay `τ` (the command of a tick acts
-//! from that tick on, and the force is read one tick later), and keeps the thesis PI, with the
-//! thesis gains, for what the model misses (surface height, friction, K̂ error). Its error is
+//! from that tick on, and the force is read one tick later), and keeps the thesis PI (the
+//! experiments use half the Table G.1 gains, see `PREVIEW_PI_SCALE` there) for what the model
+//! misses (surface height, friction, K̂ error). Its error is
 //! lag-matched: `e_m = MA_N(F*) − MA_N(F)`, the target passed through the same moving average
 //! as the force. If the force follows the target, `e_m` is 0 at every frequency, so the
 //! feedback does not fight the feed-forward; with a constant target it is the thesis PI's own
 //! error, so on a sliding path this law differs from the thesis's only by the feed-forward.
-//! Stability is the thesis loop's: the feed-forward is outside the loop.
+//! The feed-forward is outside the loop, so with a constant target stability is the PI loop's;
+//! the stiffness estimate and the harmonic correction below close slow outer loops.
 //!
 //! `K̂` is the servo stiffness along the press coordinate, from the plant's parameters.
 //!
@@ -443,5 +445,80 @@ mod tests {
         // (of the 200 measured after the first 2 s, the decay is long finished).
         assert!(without_error > 0.15, "without {without_error}");
         assert!(with_error < 0.02, "with {with_error}");
+    }
+
+    /// The module's soft-contact plant: the servo spring pushes the stage (mass 0.226 kg,
+    /// damping 13.4 N·s/m on its velocity) with `K·(x_des − x)` against a contact spring
+    /// `k = 100 N/m` (the cloth at 2 N), integrated with 1 ms semi-implicit Euler steps inside
+    /// each 10 ms tick. Returns the mean |F − F*| over 2–6 s of the 5 Hz target.
+    fn track_soft(law: &mut PreviewForceLaw) -> f64 {
+        let (mass, damping, k, stiffness) = (0.226, 13.4, 100.0, 200.0);
+        let target = |t: f64| 2.0 + 0.5 * (std::f64::consts::TAU * 5.0 * t).sin();
+        let w = std::f64::consts::TAU * 5.0;
+        let mut filter = MovingAverage::new(10).unwrap();
+        let (mut x, mut v) = (2.0 / k, 0.0);
+        let (mut sum, mut n) = (0.0, 0);
+        for i in 0..600 {
+            let t = i as f64 * 0.01;
+            let force = k * x;
+            if t >= 2.0 {
+                sum += (force - target(t)).abs();
+                n += 1;
+            }
+            let input = ForceLawInput {
+                target_force: target(t),
+                target_force_rate: 0.0,
+                measured_force: filter.update(force),
+                read_coordinate: x,
+            };
+            let a = w * (t + 0.01);
+            let ahead = TargetPreview {
+                force: target(t + 0.01),
+                rate: 0.5 * w * a.cos(),
+                acceleration: -0.5 * w * w * a.sin(),
+            };
+            let x_des = law.command(&input, force, ahead);
+            for _ in 0..10 {
+                v += 1e-3 * (stiffness * (x_des - x) - damping * v - k * x) / mass;
+                x += 1e-3 * v;
+            }
+        }
+        sum / n as f64
+    }
+
+    #[test]
+    fn inverse_contact_model_tracks_5hz_on_a_soft_moving_contact() {
+        let dynamics = ContactDynamics {
+            mass: 0.226,
+            damping: 13.4,
+            estimator: crate::adaptive::RlsConfig::with_initial_stiffness(1.0e4),
+        };
+        let build = |model: bool, harmonic: bool| {
+            PreviewForceLaw::new(PreviewConfig {
+                contact_dynamics: model.then(|| dynamics.clone()),
+                harmonic_hz: harmonic.then_some(5.0),
+                harmonic_rate: 0.01,
+                // Half the cylinder's Table G.1 gains, as the experiments use: at the full
+                // gains the PI rings with the learning on this soft plant (0.09 N here).
+                gains: PidGains::pi(0.75e-3, 0.4e-3),
+                ..config(0.01)
+            })
+            .unwrap()
+        };
+        let without_error = track_soft(&mut build(false, false));
+        let mut model = build(true, false);
+        let model_error = track_soft(&mut model);
+        let both_error = track_soft(&mut build(true, true));
+        // Without the model the force follows F*/K through k/(k − mω² + iDω): gain 0.29,
+        // 103° late, an error phasor ~0.55 N (mean ~0.3 N less what the PI recovers).
+        assert!(without_error > 0.2, "without {without_error}");
+        // With it the zero-order hold within each tick remains unmodelled: a half-tick delay,
+        // 9° at 5 Hz, i.e. an error phasor ~0.08 N (mean ~0.05 N) plus the PI's reaction.
+        assert!(model_error < 0.1, "model {model_error}");
+        // The harmonic correction learns that residual phasor within ~1 s of the 4 s measured.
+        assert!(both_error < 0.1 * model_error, "model + harmonic {both_error}, model {model_error}");
+        let k = model.stiffness_estimate().unwrap();
+        // The increments are exact (ΔF = k·Δx): RLS recovers k to round-off.
+        assert!((k - 100.0).abs() < 1e-6, "k̂ {k}");
     }
 }
