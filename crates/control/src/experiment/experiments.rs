@@ -581,6 +581,20 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     // (13 N contact spikes on the rigid cylinder).
     let contact = lp.read_tip();
     let contact_z = contact[2];
+    // Thesis Test 1 (§4.3.1.1, Fig. 4.19): q1 and q2 step by a fixed δq1, δq2 every tick along
+    // each movement, i.e. they interpolate linearly in joint space between the waypoints' joint
+    // values (here the IK of each waypoint at the contact height); the tip's path between the
+    // waypoints is then what those joint ramps make it, not the straight line.
+    let joint_path = match (&waypoints, job.controller) {
+        (Some(w), Controller::ThesisJoint) => {
+            let joints = w
+                .iter()
+                .map(|p| lp.ik([p[0], p[1], contact_z]).map(|q| [q[0], q[1]]))
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(LinearSegments::uniform(joints, duration / (w.len() - 1) as f64).map_err(ExperimentError::control)?)
+        }
+        _ => None,
+    };
     let ticks = (duration / lp.dt()).round() as usize;
     let phase = match job.kind {
         Kind::Sinusoid { phase, .. } => phase,
@@ -607,16 +621,15 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         // X and Y held where the tip is (not where the deflected command points, 3.5 mm away at
         // q2 = −20°, which would drag the ball sideways at the first tick).
         let xy = path.as_ref().map_or([contact[0], contact[1]], |p| p.sample(t));
+        let geometry = Geometry { xy, outer: joint_path.as_ref().map(|p| p.sample(t)), contact_z };
         match tracking_command(
             &lp,
             &mut law,
             job.controller,
             &reading,
-            target,
-            rate,
+            (target, rate),
             target_at(t + preview_s),
-            xy,
-            contact_z,
+            geometry,
             &mut z_command,
         )
         .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
@@ -646,20 +659,29 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     )
 }
 
-/// Joint targets and commanded tip position for one tracking tick.
-#[allow(clippy::too_many_arguments)]
+/// Where a tracking tick's path puts the tip.
+#[derive(Clone, Copy)]
+struct Geometry {
+    /// Tip x, y from the Cartesian path (or held).
+    xy: [f64; 2],
+    /// q1, q2 of the joint-space path (joint law only).
+    outer: Option<[f64; 2]>,
+    /// Tip height at the end of the approach.
+    contact_z: f64,
+}
+
+/// Joint targets and commanded tip position for one tracking tick; `target` is (F*, dF*/dt).
 fn tracking_command(
     lp: &ControlLoop,
     law: &mut Law,
     controller: Controller,
     reading: &Reading,
-    target: f64,
-    rate: f64,
+    (target, rate): (f64, f64),
     previewed: TargetPreview,
-    xy: [f64; 2],
-    contact_z: f64,
+    geometry: Geometry,
     z_command: &mut f64,
 ) -> Result<([f64; 3], [f64; 3]), ExperimentError> {
+    let Geometry { xy, outer, contact_z } = geometry;
     let input = |read_coordinate| ForceLawInput {
         target_force: target,
         target_force_rate: rate,
@@ -684,9 +706,16 @@ fn tracking_command(
     };
     match controller {
         Controller::ThesisJoint => {
-            // q1, q2 from the IK of the path at the contact height; the PI acts on q3 alone,
-            // so the tip's true position drifts wherever the surface is not at that height.
-            let outer = lp.ik([xy[0], xy[1], contact_z])?;
+            // q1, q2 from the joint-space path (or, without one, the IK of the Cartesian path
+            // at the contact height); the PI acts on q3 alone, so the tip's true position
+            // drifts wherever the surface is not at that height.
+            let outer = match outer {
+                Some(q) => q,
+                None => {
+                    let q = lp.ik([xy[0], xy[1], contact_z])?;
+                    [q[0], q[1]]
+                }
+            };
             let q3 = law.command(&input(reading.q[2]));
             let q = [outer[0], outer[1], q3];
             Ok((q, lp.fk(&q)))

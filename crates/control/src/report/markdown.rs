@@ -92,17 +92,38 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     }
 
     let sinusoid = r.sinusoid_summary();
+    let settle = crate::experiment::SinusoidOptions::default().settle_s;
     let _ = writeln!(s, "\n## Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) N, Cartesian control\n");
-    let _ = writeln!(s, "| body | f (Hz) | mean \\|F − F*\\| (N) | thesis | gain | phase lag (deg) | safety |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "Thesis PI (Table G.1 gains) on the filtered force, as the thesis plotted it. The thesis states bounds \
+         on its \\|F − F*\\| trace for the lowest frequency and for the highest one of Fig. 5.7 (1 Hz); its 5 Hz \
+         bar of Fig. 5.6 has no value in the text. Our trace bound is the largest \\|F − F*\\| over the runs \
+         from {settle} s after the approach on.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| body | f (Hz) | mean \\|F − F*\\| (N) | max \\|F − F*\\| after {settle} s (N) | thesis | gain | phase lag (deg) | safety |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for c in &sinusoid.conditions {
         let f = c.frequency_hz.unwrap_or(f64::NAN);
         let thesis = THESIS_SINUSOID.iter().find(|(tf, _)| (tf - f).abs() < 1e-9).map_or("—", |(_, t)| *t);
+        let settled = r
+            .sinusoid
+            .iter()
+            .filter(|run| run.body == c.body && run.frequency_hz.is_some_and(|rf| same(rf, f)))
+            .filter_map(|run| {
+                let start = run.approach_reached_s? + settle;
+                run.rows.iter().filter(|row| row.t >= start).map(|row| row.error.abs()).reduce(f64::max)
+            })
+            .reduce(f64::max);
         let _ = writeln!(
             s,
-            "| {} | {f} | {} | {thesis} | {} | {} | {} |",
+            "| {} | {f} | {} | {} | {thesis} | {} | {} | {} |",
             c.body.name(),
             n(c.mean_abs_error_n),
+            n(settled),
             n(c.gain),
             n(c.phase_lag_rad.map(f64::to_degrees)),
             safety(c)
@@ -229,10 +250,16 @@ fn same(a: f64, b: f64) -> bool {
 
 fn preview_section(s: &mut String, r: &Reproduction) {
     let summary = r.preview_summary();
-    let _ = writeln!(s, "\n## Beyond the thesis: preview feed-forward + lag-matched PI vs the thesis PI\n");
     let _ = writeln!(
         s,
-        "Both laws on the same {} paired runs per row (same paths; sinusoids with the same seeded phases). \
+        "\n## Beyond the thesis: preview inverse-contact feed-forward + PI + harmonic learning vs the thesis PI\n"
+    );
+    let _ = writeln!(
+        s,
+        "Preview law: K·u = F* + (D/k̂)·Ḟ* + (m/k̂)·F̈* one tick ahead (stage mass m, servo damping D, \
+         contact stiffness k̂ by RLS on the same sensor), PI at half the Table G.1 gains on the lag-matched \
+         error, and a learned correction at the target frequency; 100 Hz like the thesis PI. \
+         Both laws on the same {} paired runs per row (same paths; sinusoids with the same seeded phases). \
          Errors here are of the unfiltered sensor force (ideal sensor: the force on the tissue), because \
          the N = 10 moving average alone delays any force by 45 ms and cuts a 5 Hz one to 0.64 of its \
          amplitude, 81° late; the thesis PI's filtered-force error is given for reference. p: two-sided \

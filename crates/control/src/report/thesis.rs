@@ -30,8 +30,14 @@ pub const THESIS_KLST_P: [(f64, f64, f64); 3] = [(0.008, 0.08, 0.0039), (0.08, 0
 /// Table G.3: (a, b, p) of the paired Wilcoxon tests between kMT values.
 pub const THESIS_KMT_P: [(f64, f64, f64); 3] = [(0.0005, 0.005, 0.0137), (0.005, 0.05, 0.0020), (0.0005, 0.05, 0.0039)];
 
-/// Test 2.2, in words: the thesis's mean error at the lowest and highest frequency.
-pub const THESIS_SINUSOID: [(f64, &str); 2] = [(0.1, "< 0.1 N"), (5.0, "0.2–0.3 N")];
+/// Test 2.2, in words, per frequency: what §5.2.2 says of the plotted |F − F*| trace (the
+/// filtered "force read", Table G.1 gains). "The lowest frequency [...] absolute error stably
+/// below 0.1N, the higher one [...] between the 0.2N and 0.3N" describes Fig. 5.7, whose
+/// highest frequency is 1 Hz: 5 Hz is "added" only in Fig. 5.6, a bar chart of the mean errors
+/// whose values the text does not give. So both figures are bounds on the trace after the
+/// start, not means, and there is no thesis number at 5 Hz.
+pub const THESIS_SINUSOID: [(f64, &str); 3] =
+    [(0.1, "trace < 0.1 N"), (1.0, "trace 0.2–0.3 N"), (5.0, "Fig. 5.6 only, no value in the text")];
 
 /// Test 3.2, in words.
 pub const THESIS_MESH: &str = "refined mesh: |F − F*| < 0.25 N, no Z jumps except at start and direction changes";
