@@ -14,9 +14,8 @@
 //! `u = F*(t + τ)/K̂ + kp·e_m + ki·Σ e_m`
 //!
 //! feeds the target forward, previewed by the plant delay `τ` (the command of a tick acts
-//! from that tick on, and the force is read one tick later), and keeps the thesis PI (the
-//! experiments use half the Table G.1 gains, see `PREVIEW_PI_SCALE` there) for what the model
-//! misses (surface height, friction, K̂ error). Its error is
+//! from that tick on, and the force is read one tick later), and keeps the thesis PI, with the
+//! thesis gains, for what the model misses (surface height, friction, K̂ error). Its error is
 //! lag-matched: `e_m = MA_N(F*) − MA_N(F)`, the target passed through the same moving average
 //! as the force. If the force follows the target, `e_m` is 0 at every frequency, so the
 //! feedback does not fight the feed-forward; with a constant target it is the thesis PI's own
@@ -40,6 +39,10 @@
 //! (`k ≈ 100 N/m` at 2 N, `m = 0.226 kg`, `D = 13.4 N·s/m`) the two terms are 3.4 and 1.8
 //! times the 5 Hz target's amplitude: without them the force follows the target with a gain
 //! of about 0.3, 100° late. On the rigid cylinder `k̂` is large and they vanish.
+//!
+//! The same estimate schedules the PI's integral gain, `ki·min(1, k̂/k_ref)`: on a contact
+//! softer than `k_ref` the thesis's per-tick integral rings with the moving stage (on the
+//! cloth, at ~1.7 Hz, 0.3 N for a second after a 5 Hz target starts).
 //!
 //! # Harmonic correction (periodic targets)
 //! At 5 Hz the arm is not a pure spring: with the shaft pitched the stiff outer joints share
@@ -103,6 +106,9 @@ pub struct PreviewConfig {
     pub harmonic_rate: f64,
     /// The stage's dynamics for the inverse contact model; `None` feeds `F*/K̂` only.
     pub contact_dynamics: Option<ContactDynamics>,
+    /// With `contact_dynamics`: the integral gain is scheduled as `ki·min(1, k̂/k_ref)`
+    /// with this `k_ref` (N/m, > 0); `None` keeps `ki`.
+    pub integral_stiffness_ref: Option<f64>,
 }
 
 /// Dynamics of the servo stage pressing on the contact (see the module documentation).
@@ -261,6 +267,9 @@ impl PreviewForceLaw {
             }
             None => None,
         };
+        if let Some(k_ref) = config.integral_stiffness_ref {
+            check("integral_stiffness_ref", "finite and > 0", k_ref, k_ref.is_finite() && k_ref > 0.0)?;
+        }
         let stiffness = match &config.contact_dynamics {
             Some(c) => {
                 check("contact_dynamics.mass", "finite and >= 0", c.mass, c.mass.is_finite() && c.mass >= 0.0)?;
@@ -309,12 +318,16 @@ impl PreviewForceLaw {
         }
         let expected = self.expected.update(now);
         let error = expected - input.measured_force;
-        self.integral += self.config.gains.ki * error;
         let mut feed_forward = ahead.force;
+        let mut ki = self.config.gains.ki;
         if let (Some(estimator), Some(c)) = (&mut self.stiffness, &self.config.contact_dynamics) {
             let k = estimator.observe(self.config.press_direction * input.read_coordinate, raw_force);
             feed_forward += (c.damping * ahead.rate + c.mass * ahead.acceleration) / k;
+            if let Some(k_ref) = self.config.integral_stiffness_ref {
+                ki *= (k / k_ref).min(1.0);
+            }
         }
+        self.integral += ki * error;
         let u = feed_forward / self.config.servo_stiffness + self.config.gains.kp * error + self.integral;
         input.read_coordinate + self.config.press_direction * u
     }
@@ -352,6 +365,7 @@ mod tests {
             harmonic_hz: None,
             harmonic_rate: 0.02,
             contact_dynamics: None,
+            integral_stiffness_ref: None,
         }
     }
 
@@ -498,9 +512,9 @@ mod tests {
                 contact_dynamics: model.then(|| dynamics.clone()),
                 harmonic_hz: harmonic.then_some(5.0),
                 harmonic_rate: 0.01,
-                // Half the cylinder's Table G.1 gains, as the experiments use: at the full
-                // gains the PI rings with the learning on this soft plant (0.09 N here).
-                gains: PidGains::pi(0.75e-3, 0.4e-3),
+                // The integral scheduled as in the experiments (k_ref = 2K): at the full gain
+                // it rings with the learning on this soft plant (0.09 N here).
+                integral_stiffness_ref: Some(400.0),
                 ..config(0.01)
             })
             .unwrap()

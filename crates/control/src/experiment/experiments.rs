@@ -420,12 +420,14 @@ pub const PREVIEW_TICKS: f64 = 1.0;
 /// the cloth.
 pub const HARMONIC_RATE: f64 = 0.01;
 
-/// [`Controller::Preview`]'s PI gains as a fraction of Table G.1's. With the inverse contact
-/// model the PI only trims offsets (gravity, surface height); at the full thesis gains it rings
-/// at ~1.7 Hz on the cloth once the feed-forward moves the tip (0.3 N for a second after the
-/// start, mean 0.09–0.13 N at 5 Hz), at 0.5 and 0.3 of them it does not (0.06–0.07 N without
-/// the harmonic correction).
-pub const PREVIEW_PI_SCALE: f64 = 0.5;
+/// [`Controller::Preview`] schedules its integral gain as `ki·min(1, k̂/k_ref)` with `k_ref`
+/// this multiple of the insertion stiffness K. Measured k̂ at 2 N: cylinder ≥ 10⁴ (prior, the
+/// tip does not move), sponge 400–480, cloth 160–175 N/m. At the full Table G.1 ki the PI rings
+/// on the cloth (~1.7 Hz) once the feed-forward moves the tip (5 Hz: 0.09–0.13 N), at half of it
+/// it does not (0.036–0.039 N); the sponge and cylinder slide better at the full ki (halving it:
+/// sponge 0.052–0.055 N, cylinder 0.015 N, against the thesis PI's 0.044 and 0.012). 2K
+/// separates the cloth from the sponge and halves the cloth's ki.
+pub const INTEGRAL_STIFFNESS_REF_PER_K: f64 = 2.0;
 
 fn force_law(
     body: Body,
@@ -440,14 +442,12 @@ fn force_law(
             servo_stiffness: control.insertion_stiffness,
             preview_s: PREVIEW_TICKS * dt,
             filter_window: control.filter_window,
-            gains: {
-                let thesis = body.thesis_body().pi_gains();
-                crate::pid::PidGains::pi(PREVIEW_PI_SCALE * thesis.kp, PREVIEW_PI_SCALE * thesis.ki)
-            },
+            gains: body.thesis_body().pi_gains(),
             dt,
             harmonic_hz: frequency_hz,
             harmonic_rate: HARMONIC_RATE,
             contact_dynamics: Some(contact_dynamics(control)),
+            integral_stiffness_ref: Some(INTEGRAL_STIFFNESS_REF_PER_K * control.insertion_stiffness),
         };
         return Ok(Law::Preview(Box::new(PreviewForceLaw::new(config).map_err(ExperimentError::control)?)));
     }
