@@ -617,7 +617,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     for _ in 0..ticks {
         let reading = lp.read();
         let t = reading.t - reached;
-        let TargetPreview { force: target, rate, .. } = target_at(t);
+        let target = target_at(t).force;
         // X and Y held where the tip is (not where the deflected command points, 3.5 mm away at
         // q2 = −20°, which would drag the ball sideways at the first tick).
         let xy = path.as_ref().map_or([contact[0], contact[1]], |p| p.sample(t));
@@ -627,8 +627,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             &mut law,
             job.controller,
             &reading,
-            (target, rate),
-            target_at(t + preview_s),
+            (target_at(t), target_at(t + preview_s)),
             geometry,
             &mut z_command,
         )
@@ -670,18 +669,19 @@ struct Geometry {
     contact_z: f64,
 }
 
-/// Joint targets and commanded tip position for one tracking tick; `target` is (F*, dF*/dt).
+/// Joint targets and commanded tip position for one tracking tick; `targets` is F* now and at
+/// the preview time.
 fn tracking_command(
     lp: &ControlLoop,
     law: &mut Law,
     controller: Controller,
     reading: &Reading,
-    (target, rate): (f64, f64),
-    previewed: TargetPreview,
+    (now, previewed): (TargetPreview, TargetPreview),
     geometry: Geometry,
     z_command: &mut f64,
 ) -> Result<([f64; 3], [f64; 3]), ExperimentError> {
     let Geometry { xy, outer, contact_z } = geometry;
+    let (target, rate) = (now.force, now.rate);
     let input = |read_coordinate| ForceLawInput {
         target_force: target,
         target_force_rate: rate,
