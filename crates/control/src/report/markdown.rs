@@ -257,8 +257,9 @@ fn preview_section(s: &mut String, r: &Reproduction) {
     let _ = writeln!(
         s,
         "Preview law: K·u = F* + (D/k̂)·Ḟ* + (m/k̂)·F̈* one tick ahead (stage mass m, servo damping D, \
-         contact stiffness k̂ by RLS on the same sensor), PI at half the Table G.1 gains on the lag-matched \
-         error, and a learned correction at the target frequency; 100 Hz like the thesis PI. \
+         contact stiffness k̂ by RLS on the same sensor), the Table G.1 PI on the lag-matched error with its \
+         integral scheduled as ki·min(1, k̂/2K), and a learned correction at the target frequency; 100 Hz \
+         like the thesis PI. \
          Both laws on the same {} paired runs per row (same paths; sinusoids with the same seeded phases). \
          Errors here are of the unfiltered sensor force (ideal sensor: the force on the tissue), because \
          the N = 10 moving average alone delays any force by 45 ms and cuts a 5 Hz one to 0.64 of its \
