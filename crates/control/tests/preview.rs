@@ -41,3 +41,16 @@ fn preview_stays_stable_on_the_cloth_at_0_1hz() {
     // trims: the thesis PI itself stays below 0.05 N there (report, Test 2.2).
     assert!(error < 0.05, "cloth 0.1 Hz: preview {error} N");
 }
+
+#[test]
+fn preview_stays_under_the_force_limit_on_the_cylinder_with_a_noisy_late_sensor() {
+    // The realistic sensor of the report: σ = 0.05 N, 10 ms latency. The rigid cylinder is where
+    // noisy force increments over tiny tip motions could corrupt the stiffness estimate.
+    let mut options = SinusoidOptions { frequencies_hz: vec![5.0], runs: 2, ..SinusoidOptions::default() };
+    options.control.sensor = SensorModelConfig { noise_std: 0.05, latency_steps: 10, ..SensorModelConfig::default() };
+    let runs = sinusoid(&[Body::Cylinder], &[Controller::Preview], &options, &|| {}).unwrap();
+    for run in &runs {
+        assert_eq!(run.aborted, None);
+        assert!(!run.safety.force_limit_exceeded, "run {}: {} N", run.index, run.safety.max_contact_force_n);
+    }
+}

@@ -468,10 +468,13 @@ fn contact_dynamics(control: &LoopOptions) -> ContactDynamics {
 /// the inverse model's terms are negligible (the rigid cylinder's case).
 pub const CONTACT_STIFFNESS_PRIOR: f64 = 1.0e4;
 
-/// Smallest tip motion per tick that updates the stiffness estimate (m): 10 µm, above the
-/// micrometre jitter of a tip resting on a rigid body, below the ~1 mm per tick the tip moves
-/// on the cloth at 5 Hz.
-pub const CONTACT_MIN_EXCITATION_M: f64 = 1.0e-5;
+/// Smallest tip motion per tick that updates the stiffness estimate (m): 0.1 mm, below the
+/// ~1 mm per tick the tip moves on the cloth at 5 Hz. At 10 µm the estimate learned from the
+/// rigid cylinder's sub-0.1 mm jitter under a noisy, 10 ms late sensor (σ = 0.05 N) and fell
+/// to its lower bound, and the inverse model's terms pushed 11–20 N into the cylinder at
+/// 5 Hz; at 0.1 mm the maximum was 2.7 N there and the ideal-sensor errors did not change
+/// by more than 0.01 N.
+pub const CONTACT_MIN_EXCITATION_M: f64 = 1.0e-4;
 
 /// Lower bound of the stiffness estimate (N/m): a third of the softest contact measured (the
 /// pinned cloth at 1.5 N), so one bad increment cannot inflate the model's terms unboundedly.
