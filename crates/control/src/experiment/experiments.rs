@@ -9,7 +9,7 @@ use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
 use crate::metrics::{frequency_response, tracking_metrics};
 use crate::pid::{AntiWindup, IntegralForm, PidConfig};
-use crate::preview::{PreviewConfig, PreviewForceLaw};
+use crate::preview::{ContactDynamics, PreviewConfig, PreviewForceLaw, TargetPreview};
 use crate::trajectory::{LinearSegments, Trajectory};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -413,10 +413,21 @@ enum Law {
 /// back at tick k + 1, so F* one tick ahead is what that command must produce.
 pub const PREVIEW_TICKS: f64 = 1.0;
 
-/// The force law of a controller, on the loop's period.
-/// Fraction of the harmonic error [`Controller::Preview`] removes per tick: 0.02 learns in
-/// ~50 ticks (0.5 s, 2.5 periods at 5 Hz) while averaging the sensor noise over as many.
-pub const HARMONIC_RATE: f64 = 0.02;
+/// Fraction of the harmonic error [`Controller::Preview`] removes per tick: 0.01 learns in
+/// ~100 ticks (1 s, 5 periods at 5 Hz). Measured at 5 Hz (3 runs per body): 0.02 learns the
+/// cylinder's residual faster (0.008–0.014 N) but its resonator skirt excites the cloth's
+/// ~2 Hz contact mode; 0.005 is slower on the cylinder (0.025–0.029 N) and no better on
+/// the cloth.
+pub const HARMONIC_RATE: f64 = 0.01;
+
+/// [`Controller::Preview`] schedules its integral gain as `ki·min(1, k̂/k_ref)` with `k_ref`
+/// this multiple of the insertion stiffness K. Measured k̂ at 2 N: cylinder ≥ 10⁴ (prior, the
+/// tip does not move), sponge 400–480, cloth 160–175 N/m. At the full Table G.1 ki the PI rings
+/// on the cloth (~1.7 Hz) once the feed-forward moves the tip (5 Hz: 0.09–0.13 N), at half of it
+/// it does not (0.036–0.039 N); the sponge and cylinder slide better at the full ki (halving it:
+/// sponge 0.052–0.055 N, cylinder 0.015 N, against the thesis PI's 0.044 and 0.012). 2K
+/// separates the cloth from the sponge and halves the cloth's ki.
+pub const INTEGRAL_STIFFNESS_REF_PER_K: f64 = 2.0;
 
 fn force_law(
     body: Body,
@@ -435,11 +446,39 @@ fn force_law(
             dt,
             harmonic_hz: frequency_hz,
             harmonic_rate: HARMONIC_RATE,
+            contact_dynamics: Some(contact_dynamics(control)),
+            integral_stiffness_ref: Some(INTEGRAL_STIFFNESS_REF_PER_K * control.insertion_stiffness),
         };
         return Ok(Law::Preview(Box::new(PreviewForceLaw::new(config).map_err(ExperimentError::control)?)));
     }
     Ok(Law::Plain(plain_force_law(body, controller, control, dt)?))
 }
+
+/// The insertion stage's dynamics for [`Controller::Preview`]'s inverse contact model: the
+/// moving mass and damping of [`compliant_insertion_gains`].
+fn contact_dynamics(control: &LoopOptions) -> ContactDynamics {
+    let insertion = compliant_insertion_gains(control.insertion_stiffness)[2];
+    let mut estimator = RlsConfig::with_initial_stiffness(CONTACT_STIFFNESS_PRIOR);
+    estimator.min_excitation = CONTACT_MIN_EXCITATION_M;
+    estimator.min_stiffness = CONTACT_MIN_STIFFNESS;
+    ContactDynamics { mass: psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS, damping: insertion.damping, estimator }
+}
+
+/// Prior of the preview law's contact stiffness (N/m): stiff, so that until the tip moves
+/// the inverse model's terms are negligible (the rigid cylinder's case).
+pub const CONTACT_STIFFNESS_PRIOR: f64 = 1.0e4;
+
+/// Smallest tip motion per tick that updates the stiffness estimate (m): 0.1 mm, below the
+/// ~1 mm per tick the tip moves on the cloth at 5 Hz. At 10 µm the estimate learned from the
+/// rigid cylinder's sub-0.1 mm jitter under a noisy, 10 ms late sensor (σ = 0.05 N) and fell
+/// to its lower bound, and the inverse model's terms pushed 11–20 N into the cylinder at
+/// 5 Hz; at 0.1 mm the maximum was 2.7 N there and the ideal-sensor errors did not change
+/// by more than 0.01 N.
+pub const CONTACT_MIN_EXCITATION_M: f64 = 1.0e-4;
+
+/// Lower bound of the stiffness estimate (N/m): a third of the softest contact measured (the
+/// pinned cloth at 1.5 N), so one bad increment cannot inflate the model's terms unboundedly.
+pub const CONTACT_MIN_STIFFNESS: f64 = 30.0;
 
 fn plain_force_law(
     body: Body,
@@ -525,8 +564,15 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         None => None,
     };
     let mut law = force_law(job.body, job.controller, control, lp.dt(), frequency)?;
-    let preview_s = match &law {
-        Law::Preview(p) => p.config().preview_s,
+    let preview_s = match &mut law {
+        Law::Preview(p) => {
+            // The approach pressed the tip into the body with the same sensor: its ticks give
+            // the contact stiffness at the target before the first command.
+            for row in &lp.rows {
+                p.observe_contact(row.z_read, row.f_raw);
+            }
+            p.config().preview_s
+        }
         Law::Plain(_) => 0.0,
     };
     let commanded = lp.commanded();
@@ -538,38 +584,54 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     // (13 N contact spikes on the rigid cylinder).
     let contact = lp.read_tip();
     let contact_z = contact[2];
+    // Thesis Test 1 (§4.3.1.1, Fig. 4.19): q1 and q2 step by a fixed δq1, δq2 every tick along
+    // each movement, i.e. they interpolate linearly in joint space between the waypoints' joint
+    // values (here the IK of each waypoint at the contact height); the tip's path between the
+    // waypoints is then what those joint ramps make it, not the straight line.
+    let joint_path = match (&waypoints, job.controller) {
+        (Some(w), Controller::ThesisJoint) => {
+            let joints = w
+                .iter()
+                .map(|p| lp.ik([p[0], p[1], contact_z]).map(|q| [q[0], q[1]]))
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(LinearSegments::uniform(joints, duration / (w.len() - 1) as f64).map_err(ExperimentError::control)?)
+        }
+        _ => None,
+    };
     let ticks = (duration / lp.dt()).round() as usize;
     let phase = match job.kind {
         Kind::Sinusoid { phase, .. } => phase,
         _ => 0.0,
     };
-    let target_at = |t: f64| -> (f64, f64) {
+    let target_at = |t: f64| -> TargetPreview {
         match spec {
-            TrackingSpec::Sliding(o) => (o.target_force, 0.0),
+            TrackingSpec::Sliding(o) => TargetPreview::constant(o.target_force),
             TrackingSpec::Sinusoid(o) => {
                 let w = 2.0 * std::f64::consts::PI * frequency.unwrap_or(1.0);
                 let a = w * t + phase;
-                (o.offset_n + o.amplitude_n * a.sin(), o.amplitude_n * w * a.cos())
+                TargetPreview {
+                    force: o.offset_n + o.amplitude_n * a.sin(),
+                    rate: o.amplitude_n * w * a.cos(),
+                    acceleration: -o.amplitude_n * w * w * a.sin(),
+                }
             }
         }
     };
     for _ in 0..ticks {
         let reading = lp.read();
         let t = reading.t - reached;
-        let (target, rate) = target_at(t);
+        let target = target_at(t).force;
         // X and Y held where the tip is (not where the deflected command points, 3.5 mm away at
         // q2 = −20°, which would drag the ball sideways at the first tick).
         let xy = path.as_ref().map_or([contact[0], contact[1]], |p| p.sample(t));
+        let geometry = Geometry { xy, outer: joint_path.as_ref().map(|p| p.sample(t)), contact_z };
         match tracking_command(
             &lp,
             &mut law,
             job.controller,
             &reading,
-            target,
-            rate,
-            target_at(t + preview_s).0,
-            xy,
-            contact_z,
+            (target_at(t), target_at(t + preview_s)),
+            geometry,
             &mut z_command,
         )
         .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
@@ -599,20 +661,30 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     )
 }
 
-/// Joint targets and commanded tip position for one tracking tick.
-#[allow(clippy::too_many_arguments)]
+/// Where a tracking tick's path puts the tip.
+#[derive(Clone, Copy)]
+struct Geometry {
+    /// Tip x, y from the Cartesian path (or held).
+    xy: [f64; 2],
+    /// q1, q2 of the joint-space path (joint law only).
+    outer: Option<[f64; 2]>,
+    /// Tip height at the end of the approach.
+    contact_z: f64,
+}
+
+/// Joint targets and commanded tip position for one tracking tick; `targets` is F* now and at
+/// the preview time.
 fn tracking_command(
     lp: &ControlLoop,
     law: &mut Law,
     controller: Controller,
     reading: &Reading,
-    target: f64,
-    rate: f64,
-    previewed: f64,
-    xy: [f64; 2],
-    contact_z: f64,
+    (now, previewed): (TargetPreview, TargetPreview),
+    geometry: Geometry,
     z_command: &mut f64,
 ) -> Result<([f64; 3], [f64; 3]), ExperimentError> {
+    let Geometry { xy, outer, contact_z } = geometry;
+    let (target, rate) = (now.force, now.rate);
     let input = |read_coordinate| ForceLawInput {
         target_force: target,
         target_force_rate: rate,
@@ -637,9 +709,16 @@ fn tracking_command(
     };
     match controller {
         Controller::ThesisJoint => {
-            // q1, q2 from the IK of the path at the contact height; the PI acts on q3 alone,
-            // so the tip's true position drifts wherever the surface is not at that height.
-            let outer = lp.ik([xy[0], xy[1], contact_z])?;
+            // q1, q2 from the joint-space path (or, without one, the IK of the Cartesian path
+            // at the contact height); the PI acts on q3 alone, so the tip's true position
+            // drifts wherever the surface is not at that height.
+            let outer = match outer {
+                Some(q) => q,
+                None => {
+                    let q = lp.ik([xy[0], xy[1], contact_z])?;
+                    [q[0], q[1]]
+                }
+            };
             let q3 = law.command(&input(reading.q[2]));
             let q = [outer[0], outer[1], q3];
             Ok((q, lp.fk(&q)))
