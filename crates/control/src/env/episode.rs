@@ -285,7 +285,7 @@ impl Episode {
             k_df: params.friction,
             ..SoftMaterial::thesis_sponge()
         };
-        let sponge = SpongeSpec { counts: c.lattice, material };
+        let sponge = SpongeSpec { counts: c.lattice, material, ..SpongeSpec::default() };
         let scene = build_scene_with(Body::Sponge, &setup, sensor, &sponge)?;
         let dt = scene.model.dt();
         let steps = (1.0 / (c.control_rate_hz * dt)).round();

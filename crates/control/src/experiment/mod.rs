@@ -18,6 +18,7 @@ mod csv;
 mod experiments;
 mod run;
 mod scene;
+pub mod sponge_mesh;
 mod summary;
 mod sweeps;
 
@@ -27,11 +28,14 @@ pub use run::{
     Controller, LoopObserver, LoopOptions, ObserverFactory, Row, Run, RunKey, RunMetrics, Safety, SinusoidResponse,
 };
 pub use scene::{
-    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, SpongeSpec, Surface, build_scene,
-    build_scene_with, compliant_insertion_gains,
+    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, SpongeShape, SpongeSpec, Surface,
+    THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE, build_scene, build_scene_with, compliant_insertion_gains,
 };
 pub use summary::{Comparison, ConditionSummary, Summary, summarize};
-pub use sweeps::{MeshSweepOptions, StiffnessSweepOptions, SweepResult, force_roughness, mesh_sweep, stiffness_sweep};
+pub use sweeps::{
+    MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, THESIS_REFINED,
+    force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
+};
 
 pub use psm::sensor_model::SensorModelConfig;
 

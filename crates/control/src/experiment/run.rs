@@ -49,6 +49,9 @@ pub struct LoopOptions {
     pub insertion_stiffness: f64,
     /// Contact force that flags a run as unsafe (N). Default 6.
     pub force_limit: f64,
+    /// The insertion supervisor's force bound (N), or `None` to run the laws unsupervised.
+    /// Default 4.5 (¾ of the 6 N limit). See [`ControlLoop`]'s `supervise`.
+    pub supervisor_force: Option<f64>,
     /// Gap between ball and surface at the start (m). Default 2 mm.
     pub gap: f64,
     /// Approach insertion step Δl per tick (m). Default 0.1 mm: with the ~200 N/m insertion
@@ -74,6 +77,7 @@ impl Default for LoopOptions {
             sensor: SensorModelConfig::default(),
             insertion_stiffness: 200.0,
             force_limit: 6.0,
+            supervisor_force: Some(4.5),
             gap: 0.002,
             approach_step: 1e-4,
             approach_tolerance: 0.1,
@@ -187,6 +191,11 @@ pub struct Safety {
     pub max_penetration_m: f64,
     /// Whether the ball went more than its radius below the surface (centre below it).
     pub penetrated: bool,
+    /// Largest force the insertion servo pushed with, K·(commanded − read insertion) (N): the
+    /// static part of the contact force, which the supervisor bounds.
+    pub max_servo_force_n: f64,
+    /// Control ticks at which the supervisor overrode the law's insertion command.
+    pub supervisor_ticks: u32,
 }
 
 /// Tracking metrics of a run (after the approach).
@@ -250,6 +259,8 @@ pub(crate) struct ControlLoop {
     filter: MovingAverage,
     steps_per_tick: usize,
     force_limit: f64,
+    supervisor_force: Option<f64>,
+    insertion_stiffness: f64,
     pub rows: Vec<Row>,
     pub safety: Safety,
     pub observer: Option<Box<dyn LoopObserver>>,
@@ -272,6 +283,20 @@ impl ControlLoop {
         if !(options.force_limit.is_finite() && options.force_limit > 0.0) {
             return Err(ExperimentError::invalid("force_limit", format!("must be > 0, got {}", options.force_limit)));
         }
+        if let Some(f) = options.supervisor_force
+            && !(f.is_finite() && f > 0.0 && f < options.force_limit)
+        {
+            return Err(ExperimentError::invalid(
+                "supervisor_force",
+                format!("must be in (0, force_limit = {}), got {f}", options.force_limit),
+            ));
+        }
+        if !(options.insertion_stiffness.is_finite() && options.insertion_stiffness > 0.0) {
+            return Err(ExperimentError::invalid(
+                "insertion_stiffness",
+                format!("must be finite and > 0, got {}", options.insertion_stiffness),
+            ));
+        }
         let state = State::new(&scene.model);
         Ok(Self {
             scene,
@@ -280,6 +305,8 @@ impl ControlLoop {
             filter,
             steps_per_tick: steps as usize,
             force_limit: options.force_limit,
+            supervisor_force: options.supervisor_force,
+            insertion_stiffness: options.insertion_stiffness,
             rows: Vec::new(),
             safety: Safety::default(),
             observer: None,
@@ -329,6 +356,7 @@ impl ControlLoop {
             // No step since `read`: the sensor still holds the reading that was filtered.
             observer.tick(&self.scene.model, &self.state, row, self.scene.sensor.last().z);
         }
+        let q = self.supervise(reading, q);
         self.scene.probe_limits_check(&q)?;
         self.scene.arm.set_joint_positions(&mut self.state, q)?;
         for _ in 0..self.steps_per_tick {
@@ -351,6 +379,30 @@ impl ControlLoop {
     /// Joints for a base-frame tip position.
     pub fn ik(&self, p: [f64; 3]) -> Result<[f64; 3], ExperimentError> {
         Ok(self.probe.ik(&Point3::new(p[0], p[1], p[2]))?)
+    }
+
+    /// The insertion supervisor, between every law and the arm.
+    ///
+    /// The insertion is a compliant servo of stiffness K in series with the body, so the static
+    /// force it can put on the body is K·(q3_commanded − q3_read), whatever the law commands
+    /// and however far its integrator has wound up. The supervisor caps that deflection at
+    /// F_s/K, so no law can push with more than F_s (4.5 N by default, leaving 1.5 N to the
+    /// 6 N limit for the servo's dynamics); and when the sensor reads more than F_s anyway
+    /// (the body squeezed against the table, an impact), it pulls the command back by the
+    /// excess over K. Only the insertion is touched: the path (q1, q2) stays the law's.
+    fn supervise(&mut self, reading: &Reading, mut q: [f64; 3]) -> [f64; 3] {
+        let k = self.insertion_stiffness;
+        let servo_force = |q3: f64| k * (q3 - reading.q[2]);
+        if let Some(f_s) = self.supervisor_force {
+            let excess = (reading.raw - f_s).max(0.0);
+            let cap = reading.q[2] + (f_s - excess) / k;
+            if q[2] > cap {
+                q[2] = cap;
+                self.safety.supervisor_ticks += 1;
+            }
+        }
+        self.safety.max_servo_force_n = self.safety.max_servo_force_n.max(servo_force(q[2]));
+        q
     }
 
     fn check_safety(&mut self) {

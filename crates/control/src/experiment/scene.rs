@@ -62,10 +62,10 @@ impl Body {
     }
 
     /// World height of the body's nominal (undeformed, untilted) top (m).
-    fn top_z(self) -> f64 {
+    fn top_z(self, sponge: &SpongeSpec) -> f64 {
         match self {
             Body::Cylinder => 0.05,
-            Body::Sponge => SPONGE_SIZE[2],
+            Body::Sponge => sponge.size()[2],
             Body::Cloth => CLOTH_Z,
         }
     }
@@ -82,21 +82,65 @@ const CLOTH_ITERATIONS: u32 = 8;
 const CYLINDER_RADIUS: f64 = 0.12;
 const CYLINDER_HALF_HEIGHT: f64 = 0.02;
 
-/// The sponge's lattice resolution and material; the sweeps vary them, everything else uses
+/// Which sponge model: the volumetric lattice of Tests 1–2 or the thesis-like hollow surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpongeShape {
+    /// A 25 × 25 × 5 cm volumetric Bullet lattice of 0.625 kg; `counts` are its nodes per axis.
+    #[default]
+    Lattice,
+    /// The thesis sponge's shape and mass: the closed surface of a 1.228 × 1.228 × 0.426 m box
+    /// of 10 kg (`Cheese.STL`); `counts` are its surface grid's nodes per axis (9 × 9 × 5 has
+    /// `Cheese.STL`'s 15.35 cm top spacing). See [`super::sponge_mesh`].
+    ThesisSurface,
+}
+
+/// The sponge's model, resolution and material; the sweeps vary them, everything else uses
 /// the default (the thesis sponge material on a 9 × 9 × 5 lattice).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpongeSpec {
-    /// Nodes along x, y, z over the fixed 25 × 25 × 5 cm size (each ≥ 2).
+    /// Nodes along x, y, z (each ≥ 2): of the lattice, or of the surface grid.
     pub counts: [usize; 3],
     /// Soft-body material.
     pub material: SoftMaterial,
+    /// Lattice or thesis-like surface.
+    pub shape: SpongeShape,
 }
 
 impl Default for SpongeSpec {
     fn default() -> Self {
-        Self { counts: SPONGE_COUNTS, material: SoftMaterial::thesis_sponge() }
+        Self { counts: SPONGE_COUNTS, material: SoftMaterial::thesis_sponge(), shape: SpongeShape::Lattice }
     }
 }
+
+impl SpongeSpec {
+    /// The thesis-like hollow sponge ([`SpongeShape::ThesisSurface`]) with `counts` grid nodes
+    /// and the thesis sponge's material (`sponge_default.yaml`).
+    pub fn thesis_surface(counts: [usize; 3]) -> Self {
+        Self { counts, material: SoftMaterial::thesis_sponge(), shape: SpongeShape::ThesisSurface }
+    }
+
+    /// Extent (m) of the sponge along x, y, z.
+    pub fn size(&self) -> [f64; 3] {
+        match self.shape {
+            SpongeShape::Lattice => SPONGE_SIZE,
+            SpongeShape::ThesisSurface => THESIS_SPONGE_SIZE,
+        }
+    }
+
+    /// Total mass (kg).
+    pub fn mass(&self) -> f64 {
+        match self.shape {
+            SpongeShape::Lattice => SPONGE_MASS,
+            SpongeShape::ThesisSurface => THESIS_SPONGE_MASS,
+        }
+    }
+}
+
+/// `Cheese.STL`'s bounding box (m): the thesis sponge at scale 1.
+pub const THESIS_SPONGE_SIZE: [f64; 3] = [1.228, 1.228, 0.426];
+/// `sponge_default.yaml`'s mass (kg).
+pub const THESIS_SPONGE_MASS: f64 = 10.0;
 
 /// Where the tip may be checked against the body's surface.
 #[derive(Debug, Clone)]
@@ -117,14 +161,23 @@ pub enum Surface {
         /// Horizontal node spacing (m).
         spacing: f64,
     },
+    /// The deformed top face of a surface-mesh soft body, interpolated in its triangles.
+    Mesh {
+        /// The soft body.
+        soft: SoftBodyId,
+        /// The top face's triangles.
+        triangles: Vec<[u32; 3]>,
+    },
 }
 
 impl Surface {
     /// World height of the surface under the horizontal position of `p`, or `None` where
     /// no surface node lies within one spacing (off the body).
     ///
-    /// For a soft body it is the *lowest* top node within one spacing: the ball rests above
-    /// the nodes around it, so its centre below all of them means it went through the mesh.
+    /// For a lattice or cloth it is the *lowest* top node within one spacing: the ball rests
+    /// above the nodes around it, so its centre below all of them means it went through the
+    /// mesh. For a surface mesh it is the deformed top face itself under the point (the lowest
+    /// where folds overlap).
     pub fn height_under(&self, state: &State, p: Vector) -> Option<f64> {
         match self {
             Surface::Plane { point, normal } => {
@@ -137,6 +190,13 @@ impl Surface {
                     .map(|&i| positions[i])
                     .filter(|n| (n.x - p.x).hypot(n.y - p.y) <= *spacing)
                     .map(|n| n.z)
+                    .reduce(f64::min)
+            }
+            Surface::Mesh { soft, triangles } => {
+                let positions = &state.soft_body(*soft).positions;
+                triangles
+                    .iter()
+                    .filter_map(|&t| super::sponge_mesh::height_in_triangle(positions, t, p.x, p.y))
                     .reduce(f64::min)
             }
         }
@@ -189,8 +249,8 @@ pub fn compliant_insertion_gains(stiffness: f64) -> [JointGains; 3] {
     gains
 }
 
-fn base_for(body: Body) -> PsmBase {
-    PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z() + RCM_ABOVE_SURFACE))
+fn base_for(body: Body, sponge: &SpongeSpec) -> PsmBase {
+    PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z(sponge) + RCM_ABOVE_SURFACE))
 }
 
 /// Builds `body`'s scene with the arm placed per `setup` and a sensor per `sensor`.
@@ -209,9 +269,9 @@ pub fn build_scene_with(
         return Err(ExperimentError::invalid("gap", format!("must be finite and >= 0, got {}", setup.gap)));
     }
     let mut b = ModelBuilder::new();
-    let base = base_for(body);
+    let base = base_for(body, sponge);
     let [cx, cy] = PATH_CENTRE;
-    let top = body.top_z();
+    let top = body.top_z(sponge);
     let surface = match body {
         Body::Cylinder => {
             let rotation = Rotation::from_axis_angle(Vector::X, CYLINDER_TILT);
@@ -230,24 +290,38 @@ pub fn build_scene_with(
             Surface::Plane { point: top_centre, normal: rotation * Vector::Z }
         }
         Body::Sponge => {
-            b.add_body(
-                RigidBodyDesc::fixed("table")
-                    .translation(Vector::new(cx, cy, -0.01))
-                    .collider(ColliderDesc::cuboid(0.3, 0.3, 0.01).friction(0.5)),
-            );
-            let [sx, sy, sz] = SPONGE_SIZE;
-            let spec = LatticeSpec {
-                min_corner: Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0),
-                size: Vector::new(sx, sy, sz),
-                counts: sponge.counts,
-            };
             if sponge.counts.iter().any(|&n| n < 2) {
                 return Err(ExperimentError::invalid("sponge.counts", format!("each >= 2, got {:?}", sponge.counts)));
             }
-            let desc = SoftBodyDesc::lattice_bullet("sponge", spec, SPONGE_MASS, sponge.material.clone());
-            let nodes = top_nodes(&desc.nodes, top);
-            let soft = b.add_soft_body(desc);
-            Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
+            let [sx, sy, sz] = sponge.size();
+            // The table reaches at least 5 cm past the sponge on every side (0.3 m half-width at least,
+            // as for the lattice sponge).
+            b.add_body(
+                RigidBodyDesc::fixed("table")
+                    .translation(Vector::new(cx, cy, -0.01))
+                    .collider(ColliderDesc::cuboid((sx / 2.0 + 0.05).max(0.3), (sy / 2.0 + 0.05).max(0.3), 0.01).friction(0.5)),
+            );
+            let min_corner = Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0);
+            let size = Vector::new(sx, sy, sz);
+            match sponge.shape {
+                SpongeShape::Lattice => {
+                    let spec = LatticeSpec { min_corner, size, counts: sponge.counts };
+                    let desc = SoftBodyDesc::lattice_bullet("sponge", spec, sponge.mass(), sponge.material.clone());
+                    let nodes = top_nodes(&desc.nodes, top);
+                    let soft = b.add_soft_body(desc);
+                    Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
+                }
+                SpongeShape::ThesisSurface => {
+                    let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
+                    let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
+                    // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending
+                    // links, the file's collision margin (1 mm), mass spread evenly.
+                    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass())
+                        .material(sponge.material.clone());
+                    let soft = b.add_soft_body(desc);
+                    Surface::Mesh { soft, triangles: top_triangles }
+                }
+            }
         }
         Body::Cloth => {
             let desc = SoftBodyDesc::cloth(

@@ -1,5 +1,10 @@
 //! Thesis Test 3: Cartesian sliding on the sponge while its material (Test 3.1, kLST and kMT)
-//! or its lattice resolution (Test 3.2) changes, with paired Wilcoxon tests between conditions.
+//! or its mesh resolution (Test 3.2) changes, with paired Wilcoxon tests between conditions.
+//!
+//! Test 3.1 and the coarse-vs-refined part of Test 3.2 use the thesis-like hollow sponge
+//! ([`super::SpongeShape::ThesisSurface`]: `Cheese.STL`'s size, 10 kg, closed surface mesh), whose shape
+//! only its membrane links (kLST) and pose matching (kMT) hold, as in the thesis. The lattice
+//! resolutions of the volumetric sponge of Tests 1–2 are a second part of Test 3.2.
 //!
 //! Every condition runs the same `runs` seeded path variations as [`super::sliding`] (same base
 //! seed, so run k of every condition follows the same path): the pairs of the Wilcoxon test
@@ -25,11 +30,25 @@ pub struct StiffnessSweepOptions {
     pub k_lst: Vec<f64>,
     /// kMT values, each run at the thesis sponge's kLST. Default 0.0005, 0.005, 0.05.
     pub k_mt: Vec<f64>,
+    /// The sponge whose material is varied. Default the thesis-like coarse surface
+    /// ([`THESIS_COARSE`]), as `sponge_default.yaml`.
+    pub sponge: SpongeSpec,
 }
+
+/// Surface grid of the coarse thesis-like sponge: `Cheese.STL`'s 9 × 9 top nodes (15.35 cm
+/// apart) and 5 layers (10.65 cm).
+pub const THESIS_COARSE: [usize; 3] = [9, 9, 5];
+/// Surface grid of the refined sponge: every spacing halved (7.7 cm × 5.3 cm).
+pub const THESIS_REFINED: [usize; 3] = [17, 17, 9];
 
 impl Default for StiffnessSweepOptions {
     fn default() -> Self {
-        Self { sliding: SlidingOptions::default(), k_lst: vec![0.008, 0.08, 0.8], k_mt: vec![0.0005, 0.005, 0.05] }
+        Self {
+            sliding: SlidingOptions::default(),
+            k_lst: vec![0.008, 0.08, 0.8],
+            k_mt: vec![0.0005, 0.005, 0.05],
+            sponge: SpongeSpec::thesis_surface(THESIS_COARSE),
+        }
     }
 }
 
@@ -39,13 +58,30 @@ pub struct MeshSweepOptions {
     /// Sliding settings shared by every condition.
     pub sliding: SlidingOptions,
     /// Lattice node counts (x, y, z) over the same 25 × 25 × 5 cm sponge, coarse to fine.
-    /// Default 5×5×3, 9×9×5 (the default sponge), 13×13×7.
+    /// Default 5×5×3 and 9×9×5 (the default sponge); finer lattices let the ball slip between
+    /// nodes in the current solver.
     pub counts: Vec<[usize; 3]>,
 }
 
 impl Default for MeshSweepOptions {
     fn default() -> Self {
-        Self { sliding: SlidingOptions::default(), counts: vec![[5, 5, 3], [9, 9, 5], [13, 13, 7]] }
+        Self { sliding: SlidingOptions::default(), counts: vec![[5, 5, 3], [9, 9, 5]] }
+    }
+}
+
+/// Options of [`surface_mesh_sweep`] (thesis Test 3.2, coarse vs refined mesh).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceMeshSweepOptions {
+    /// Sliding settings shared by every condition.
+    pub sliding: SlidingOptions,
+    /// Surface grid node counts of the thesis-like sponge, coarse to fine. Default
+    /// [`THESIS_COARSE`], [`THESIS_REFINED`].
+    pub counts: Vec<[usize; 3]>,
+}
+
+impl Default for SurfaceMeshSweepOptions {
+    fn default() -> Self {
+        Self { sliding: SlidingOptions::default(), counts: vec![THESIS_COARSE, THESIS_REFINED] }
     }
 }
 
@@ -109,7 +145,7 @@ pub fn stiffness_sweep(
 ) -> Result<SweepResult, ExperimentError> {
     check_unit("k_lst", &options.k_lst)?;
     check_unit("k_mt", &options.k_mt)?;
-    let base = SpongeSpec::default();
+    let base = options.sponge.clone();
     let mut specs = Vec::new();
     for &k in &options.k_lst {
         let mut s = base.clone();
@@ -139,6 +175,27 @@ pub fn mesh_sweep(options: &MeshSweepOptions, progress: &(dyn Fn() + Sync)) -> R
         })
         .collect();
     run_sweep("mesh-sweep", &options.sliding, specs, progress)
+}
+
+/// Test 3.2 as the thesis ran it: Cartesian sliding at 2 N on the thesis-like hollow sponge
+/// meshed coarse and refined (same size, mass and material), `sliding.runs` paired runs each.
+pub fn surface_mesh_sweep(
+    options: &SurfaceMeshSweepOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepResult, ExperimentError> {
+    let max = super::sponge_mesh::MAX_COUNT;
+    if options.counts.is_empty() || options.counts.iter().flatten().any(|&n| !(2..=max).contains(&n)) {
+        return Err(ExperimentError::invalid("counts", format!("need at least one mesh, each count in 2..={max}")));
+    }
+    let specs = options
+        .counts
+        .iter()
+        .map(|&counts| {
+            let spec = SpongeSpec::thesis_surface(counts);
+            ("surface", format!("{}x{}x{}", counts[0], counts[1], counts[2]), spec)
+        })
+        .collect();
+    run_sweep("surface-mesh-sweep", &options.sliding, specs, progress)
 }
 
 fn mean(values: &[f64]) -> Option<f64> {

@@ -133,18 +133,42 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
 
+    let _ = writeln!(s, "\n## Test 3.2: thesis-like sponge, coarse vs refined surface mesh\n");
+    let _ = writeln!(
+        s,
+        "The hollow {} × {} × {} m box surface of {} kg (`Cheese.STL`'s size and mass), meshed with \
+         the surface grids below (nodes along x, y, z). Smoothness = RMS of the filtered force's tick-to-tick difference after the \
+         approach (N per 10 ms tick). Thesis: {THESIS_MESH}.\n",
+        crate::experiment::THESIS_SPONGE_SIZE[0],
+        crate::experiment::THESIS_SPONGE_SIZE[1],
+        crate::experiment::THESIS_SPONGE_SIZE[2],
+        crate::experiment::THESIS_SPONGE_MASS
+    );
+    mesh_table(&mut s, &r.surface_mesh, "surface grid");
+
     let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
     let _ = writeln!(
         s,
-        "Smoothness = RMS of the filtered force's tick-to-tick difference after the approach (N per 10 ms \
-         tick); the jumps as the ball crosses lattice edges dominate it. Thesis: {THESIS_MESH}.\n"
+        "The volumetric sponge of Tests 1–2 at other lattice resolutions; the jumps as the ball crosses \
+         lattice edges dominate the smoothness metric.\n"
     );
+    mesh_table(&mut s, &r.mesh, "lattice");
+
+    let _ = writeln!(s, "\n## Figures\n");
+    for f in figures {
+        let _ = writeln!(s, "![{f}]({f})\n");
+    }
+    s
+}
+
+/// A mesh sweep's per-condition table and its pairwise Wilcoxon tests (error and smoothness).
+fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
     let _ = writeln!(
         s,
-        "| lattice | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {what} | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
-    for c in &r.mesh.conditions {
+    for c in &sweep.conditions {
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} |",
@@ -158,15 +182,9 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     }
     let _ = writeln!(s, "\n| pair | p (∫\\|F − F*\\| dt) | p (RMS ΔF) |");
     let _ = writeln!(s, "|---|---|---|");
-    for (a, b) in r.mesh.comparisons.iter().zip(&r.mesh.roughness_comparisons) {
+    for (a, b) in sweep.comparisons.iter().zip(&sweep.roughness_comparisons) {
         let _ = writeln!(s, "| {} vs {} | {} | {} |", short(&a.a), short(&a.b), p_cell(Some(a)), p_cell(Some(b)));
     }
-
-    let _ = writeln!(s, "\n## Figures\n");
-    for f in figures {
-        let _ = writeln!(s, "![{f}]({f})\n");
-    }
-    s
 }
 
 fn short(key: &str) -> &str {
@@ -300,10 +318,18 @@ fn safety_section(s: &mut String, r: &Reproduction) {
         .collect();
     let through = runs.iter().filter(|x| x.safety.penetrated).count();
     let max_force = runs.iter().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
+    let supervised = runs.iter().filter(|x| x.safety.supervisor_ticks > 0).count();
+    let supervisor = match r.options.control.supervisor_force {
+        Some(f) => format!(
+            " The insertion supervisor (servo force K·(q3 commanded − q3 read) capped at {f} N, pulled back by \
+             any sensed excess over it) overrode the law in {supervised} runs."
+        ),
+        None => " No insertion supervisor.".to_string(),
+    };
     let _ = writeln!(
         s,
         "## Safety\n\n{} runs: largest contact force {max_force:.2} N (limit {limit} N), {} over the limit{}, \
-         {through} with the ball through a surface.\n",
+         {through} with the ball through a surface.{supervisor}\n",
         runs.len(),
         over.len(),
         if over.is_empty() { String::new() } else { format!(" ({})", over.join(", ")) }

@@ -3,7 +3,7 @@
 use super::ReportError;
 use crate::experiment::{
     self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SensorModelConfig, SinusoidOptions,
-    SlidingOptions, StiffnessSweepOptions, Summary, SweepResult, summarize,
+    SlidingOptions, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult, summarize,
 };
 use std::time::Instant;
 
@@ -42,6 +42,8 @@ pub struct ReproduceOptions {
     pub control: LoopOptions,
     /// Lattices of the mesh sweep.
     pub mesh_counts: Vec<[usize; 3]>,
+    /// Surface grids of the thesis-like sponge in the coarse-vs-refined mesh sweep.
+    pub surface_mesh_counts: Vec<[usize; 3]>,
     /// Runs per condition of the preview-vs-thesis comparisons and of the noisy sensor.
     pub extra_runs: usize,
     /// Sinusoid frequencies (Hz) at which the preview law and the thesis PI are paired.
@@ -61,6 +63,7 @@ impl Default for ReproduceOptions {
             seed: 0,
             control: LoopOptions::default(),
             mesh_counts: MeshSweepOptions::default().counts,
+            surface_mesh_counts: SurfaceMeshSweepOptions::default().counts,
             extra_runs: DEFAULT_EXTRA_RUNS,
             preview_frequencies_hz: vec![5.0],
             // The realistic sensor: σ = 0.05 N per axis and 10 ms (10 physics steps)
@@ -80,6 +83,7 @@ impl ReproduceOptions {
             + bodies * self.frequencies_hz.len()
             + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
             + self.mesh_counts.len() * self.runs
+            + self.surface_mesh_counts.len() * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
     }
 
@@ -114,8 +118,10 @@ pub struct Reproduction {
     pub noisy_sliding: Vec<Run>,
     /// Test 3.1.
     pub stiffness: SweepResult,
-    /// Test 3.2.
+    /// Test 3.2, lattice resolutions.
     pub mesh: SweepResult,
+    /// Test 3.2, the thesis-like sponge meshed coarse and refined.
+    pub surface_mesh: SweepResult,
     /// Wall time of the whole reproduction (s).
     pub wall_s: f64,
 }
@@ -149,7 +155,13 @@ impl Reproduction {
     }
     /// Every run of the reproduction, sweeps included.
     pub fn all_runs(&self) -> Vec<&Run> {
-        let sweeps = self.stiffness.conditions.iter().chain(&self.mesh.conditions).flat_map(|c| c.runs.iter());
+        let sweeps = self
+            .stiffness
+            .conditions
+            .iter()
+            .chain(&self.surface_mesh.conditions)
+            .chain(&self.mesh.conditions)
+            .flat_map(|c| c.runs.iter());
         self.approach
             .iter()
             .chain(&self.sliding)
@@ -202,6 +214,9 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let stiffness = experiment::stiffness_sweep(&stiffness_options, progress)?;
     let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
     let mesh = experiment::mesh_sweep(&mesh_options, progress)?;
+    let surface_mesh_options =
+        SurfaceMeshSweepOptions { sliding: sliding_options.clone(), counts: options.surface_mesh_counts.clone() };
+    let surface_mesh = experiment::surface_mesh_sweep(&surface_mesh_options, progress)?;
     let extra = SlidingOptions { runs: options.extra_runs, ..sliding_options.clone() };
     let preview_sliding = experiment::sliding(&Body::ALL, &[Controller::Preview], &extra, progress)?;
     let preview_sinusoid_options = SinusoidOptions {
@@ -225,6 +240,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         sinusoid,
         stiffness,
         mesh,
+        surface_mesh,
         preview_sliding,
         preview_sinusoid,
         noisy_sliding,
@@ -246,6 +262,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "seed": o.seed,
             "rate_hz": o.control.rate_hz,
             "mesh_counts": o.mesh_counts,
+            "surface_mesh_counts": o.surface_mesh_counts,
             "extra_runs": o.extra_runs,
             "preview_frequencies_hz": o.preview_frequencies_hz,
             "noisy_sensor": { "noise_std_N": o.noisy_sensor.noise_std, "latency_steps": o.noisy_sensor.latency_steps },
@@ -256,6 +273,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
         "mesh_sweep": r.mesh,
+        "surface_mesh_sweep": r.surface_mesh,
         "preview": { "summary": r.preview_summary(), "sliding_runs": r.preview_sliding, "sinusoid_runs": r.preview_sinusoid },
         "noisy": { "summary": r.noisy_summary(), "runs": r.noisy_sliding },
     })
