@@ -40,3 +40,45 @@ fn sinusoid_never_exceeds_6n_nor_penetrates_on_any_body() {
     assert_eq!(runs.len(), 6);
     runs.iter().for_each(assert_safe);
 }
+
+/// Prints what a sweep condition's runs did, for the record of the test log.
+fn describe(c: &SweepCondition) {
+    for r in &c.runs {
+        println!(
+            "{} = {}: mean |e| {:?} N, roughness {:?}, max contact {:.2} N, max servo {:.2} N, supervisor ticks {}, \
+             depth {:.4} m, aborted {:?}, wall {:.1} s",
+            c.parameter,
+            c.value,
+            r.metrics.as_ref().map(|m| m.mean_abs_error),
+            force_roughness(r),
+            r.safety.max_contact_force_n,
+            r.safety.max_servo_force_n,
+            r.safety.supervisor_ticks,
+            r.safety.max_penetration_m,
+            r.aborted,
+            r.wall_s
+        );
+    }
+}
+
+#[test]
+fn sweep_conditions_never_exceed_6n_nor_penetrate() {
+    // Every Test 3 condition once, at the thesis's sliding speed (6 s per segment): the
+    // thesis-like sponge at every kLST and kMT and both meshes, and the lattice sponge at the
+    // two kLST values whose runs reached 70 N and 6.3 N before the insertion supervisor.
+    let sliding = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let stiffness = StiffnessSweepOptions { sliding: sliding.clone(), ..StiffnessSweepOptions::default() };
+    let lattice = StiffnessSweepOptions {
+        sliding: sliding.clone(),
+        k_lst: vec![0.008, 0.08],
+        k_mt: vec![],
+        sponge: SpongeSpec::default(),
+    };
+    let mesh = SurfaceMeshSweepOptions { sliding, ..SurfaceMeshSweepOptions::default() };
+    let mut conditions = stiffness_sweep(&stiffness, &|| {}).unwrap().conditions;
+    conditions.extend(surface_mesh_sweep(&mesh, &|| {}).unwrap().conditions);
+    conditions.extend(stiffness_sweep(&lattice, &|| {}).unwrap().conditions);
+    assert_eq!(conditions.len(), 6 + 2 + 2);
+    conditions.iter().for_each(describe);
+    conditions.iter().flat_map(|c| &c.runs).for_each(assert_safe);
+}

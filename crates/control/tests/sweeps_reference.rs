@@ -37,6 +37,7 @@ struct Press {
 enum Source {
     File(&'static str),
     BuiltIn([usize; 3]),
+    BuiltInIter([usize; 3], u32),
 }
 
 /// The sponge of `source` with `extra` bodies added.
@@ -50,14 +51,15 @@ fn build(source: &Source, extra: impl FnOnce(&mut ModelBuilder, &[Vector])) -> (
             extra(scene.builder_mut(), &nodes);
             (scene.finish().expect("press scene builds").0, nodes)
         }
-        Source::BuiltIn(counts) => {
+        Source::BuiltIn(_) | Source::BuiltInIter(..) => {
+            let (counts, it) = match source { Source::BuiltIn(c) => (c, 1), Source::BuiltInIter(c, i) => (c, *i), _ => unreachable!() };
             let [sx, sy, sz] = THESIS_SPONGE_SIZE;
             let mesh = box_surface(Vector::ZERO, Vector::new(sx, sy, sz), *counts).expect("mesh");
             let nodes = mesh.vertices.clone();
             let mut b = ModelBuilder::new();
             b.add_soft_body(
                 SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, THESIS_SPONGE_MASS)
-                    .material(SoftMaterial::thesis_sponge()),
+                    .material(SoftMaterial { piterations: it, ..SoftMaterial::thesis_sponge() }),
             );
             extra(&mut b, &nodes);
             (b.build().expect("press scene builds"), nodes)
@@ -134,6 +136,10 @@ fn built_in_thesis_sponge_sags_and_indents_like_cheese_stl() {
     let three_ds = press(Source::File("sponge_moreV.yaml"), [0.077, 0.077]);
     let coarse = press(Source::BuiltIn(THESIS_COARSE), [0.077, 0.077]);
     let refined = press(Source::BuiltIn(THESIS_REFINED), [0.077, 0.077]);
+    for (c, i) in [([13, 13, 7], 2), ([17, 17, 9], 4), ([17, 17, 9], 6), ([9, 9, 5], 2)] {
+        let t = std::time::Instant::now();
+        println!("built-in {c:?} it {i} {:?} {:?}", press(Source::BuiltInIter(c, i), [0.077, 0.077]), t.elapsed());
+    }
     println!("Cheese.STL {stl:?}\nCheese.3DS {three_ds:?}\nbuilt-in coarse {coarse:?}\nbuilt-in refined {refined:?}");
     assert_eq!((stl.nodes, three_ds.nodes), (251, 150), "welded node counts of the thesis meshes");
 }

@@ -34,7 +34,7 @@ pub use scene::{
 pub use summary::{Comparison, ConditionSummary, Summary, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, THESIS_REFINED,
-    force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
+    SweepCondition, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;

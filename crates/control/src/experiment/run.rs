@@ -297,7 +297,22 @@ impl ControlLoop {
                 format!("must be finite and > 0, got {}", options.insertion_stiffness),
             ));
         }
-        let state = State::new(&scene.model);
+        let mut state = State::new(&scene.model);
+        let mut scene = scene;
+        // The body settles with the ball parked above it, then the arm moves to its start
+        // pose: 0.5 s is 15 time constants of the critically damped insertion (ω ≈ 30 rad/s at
+        // 200 N/m). The sensor follows every step.
+        if scene.settle_s > 0.0 {
+            let settle = (scene.settle_s / scene.model.dt()).round() as usize;
+            let reach = (0.5 / scene.model.dt()).round() as usize;
+            for i in 0..settle + reach {
+                if i == settle {
+                    scene.arm.set_joint_positions(&mut state, scene.initial_q)?;
+                }
+                step(&scene.model, &mut state)?;
+                scene.sensor.update(&state);
+            }
+        }
         Ok(Self {
             scene,
             state,

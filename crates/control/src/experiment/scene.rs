@@ -216,9 +216,20 @@ pub struct Scene {
     pub sensor: JointWrenchSensor,
     /// The body's surface, for the penetration check.
     pub surface: Surface,
-    /// Initial joints: above the start point, `gap` above the surface.
+    /// Initial joints: above the start point, `gap` above the surface (the settled one for a
+    /// sponge that sags, see `settle_s`).
     pub initial_q: [f64; 3],
+    /// Time (s) the body is left to settle under gravity, the ball parked above it, before the
+    /// arm moves to `initial_q` and control starts: the thesis-like hollow sponge sags centimetres under its
+    /// own weight, as a real one lies settled on the table before the probe comes. 0 otherwise.
+    pub settle_s: f64,
 }
+
+/// Settling time of the thesis-like sponge (s): kDP = 0.001 per 1 ms step damps node velocities
+/// as e^(−t), so after 4 s 2 % of the initial motion is left.
+pub const SETTLE_S: f64 = 4.0;
+/// Deepest start below the nominal top (m), see [`build_scene_with`].
+const MAX_START_DROP: f64 = 0.06;
 
 /// How the arm is placed and driven.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -269,7 +280,17 @@ pub fn build_scene_with(
         return Err(ExperimentError::invalid("gap", format!("must be finite and >= 0, got {}", setup.gap)));
     }
     let mut b = ModelBuilder::new();
+    let settle_s = match (body, sponge.shape) {
+        (Body::Sponge, SpongeShape::ThesisSurface) => SETTLE_S,
+        _ => 0.0,
+    };
     let base = base_for(body, sponge);
+    let drop = if settle_s > 0.0 {
+        let [x, y] = setup.start_xy.unwrap_or([0.0, 0.0]);
+        settled_drop(sponge, Vector::new(x, y, 0.0), settle_s)?
+    } else {
+        0.0
+    };
     let [cx, cy] = PATH_CENTRE;
     let top = body.top_z(sponge);
     let surface = match body {
@@ -293,16 +314,9 @@ pub fn build_scene_with(
             if sponge.counts.iter().any(|&n| n < 2) {
                 return Err(ExperimentError::invalid("sponge.counts", format!("each >= 2, got {:?}", sponge.counts)));
             }
-            let [sx, sy, sz] = sponge.size();
-            // The table reaches at least 5 cm past the sponge on every side (0.3 m half-width at least,
-            // as for the lattice sponge).
-            b.add_body(
-                RigidBodyDesc::fixed("table")
-                    .translation(Vector::new(cx, cy, -0.01))
-                    .collider(ColliderDesc::cuboid((sx / 2.0 + 0.05).max(0.3), (sy / 2.0 + 0.05).max(0.3), 0.01).friction(0.5)),
-            );
-            let min_corner = Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0);
-            let size = Vector::new(sx, sy, sz);
+            add_table(&mut b, sponge);
+            let (min_corner, size) = sponge_corner(sponge);
+            let sx = size.x;
             match sponge.shape {
                 SpongeShape::Lattice => {
                     let spec = LatticeSpec { min_corner, size, counts: sponge.counts };
@@ -311,16 +325,7 @@ pub fn build_scene_with(
                     let soft = b.add_soft_body(desc);
                     Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
                 }
-                SpongeShape::ThesisSurface => {
-                    let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
-                    let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
-                    // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending
-                    // links, the file's collision margin (1 mm), mass spread evenly.
-                    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass())
-                        .material(sponge.material.clone());
-                    let soft = b.add_soft_body(desc);
-                    Surface::Mesh { soft, triangles: top_triangles }
-                }
+                SpongeShape::ThesisSurface => add_surface_sponge(&mut b, sponge, min_corner, size)?,
             }
         }
         Body::Cloth => {
@@ -343,11 +348,66 @@ pub fn build_scene_with(
             Surface::Nodes { soft, nodes, spacing: CLOTH_SIZE / (CLOTH_NODES - 1) as f64 }
         }
     };
-    let initial_q = initial_joints(body, setup)?;
-    let arm = ProbePsmBuilder::new(base).initial_q(initial_q).gains(setup.gains).add_to(&mut b)?;
+    // The arm starts `gap` above the *settled* surface under the start point (the base frame's
+    // origin for a start by angles), but at most 6 cm below the nominal one: with the RCM 16 cm
+    // above that, every start stays within the probe's 26.4 cm reach, and a sponge that
+    // collapsed deeper than the approach's travel beyond it fails its approach. While the body settles the ball waits 1 cm above the unsettled top, so the
+    // sagging surface never starts on the wrong side of it.
+    let initial_q = initial_joints(body, setup, drop.min(MAX_START_DROP))?;
+    let parked_q = if settle_s > 0.0 { initial_joints(body, setup, -0.01)? } else { initial_q };
+    let arm = ProbePsmBuilder::new(base).initial_q(parked_q).gains(setup.gains).add_to(&mut b)?;
     let model = b.build()?;
     let sensor = JointWrenchSensor::with_model(&arm, &model, sensor)?;
-    Ok(Scene { body, model, arm, sensor, surface, initial_q })
+    Ok(Scene { body, model, arm, sensor, surface, initial_q, settle_s })
+}
+
+fn sponge_corner(sponge: &SpongeSpec) -> (Vector, Vector) {
+    let [cx, cy] = PATH_CENTRE;
+    let [sx, sy, sz] = sponge.size();
+    (Vector::new(cx - sx / 2.0, cy - sy / 2.0, 0.0), Vector::new(sx, sy, sz))
+}
+
+fn add_table(b: &mut ModelBuilder, sponge: &SpongeSpec) {
+    let [cx, cy] = PATH_CENTRE;
+    let [sx, sy, _] = sponge.size();
+    // The table reaches at least 5 cm past the sponge on every side (0.3 m half-width at least,
+    // as for the lattice sponge).
+    b.add_body(
+        RigidBodyDesc::fixed("table")
+            .translation(Vector::new(cx, cy, -0.01))
+            .collider(ColliderDesc::cuboid((sx / 2.0 + 0.05).max(0.3), (sy / 2.0 + 0.05).max(0.3), 0.01).friction(0.5)),
+    );
+}
+
+fn add_surface_sponge(
+    b: &mut ModelBuilder,
+    sponge: &SpongeSpec,
+    min_corner: Vector,
+    size: Vector,
+) -> Result<Surface, ExperimentError> {
+    let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
+    let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
+    // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending links, the
+    // file's collision margin (1 mm), mass spread evenly.
+    let desc =
+        SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass()).material(sponge.material.clone());
+    let soft = b.add_soft_body(desc);
+    Ok(Surface::Mesh { soft, triangles: top_triangles })
+}
+
+/// How far (m) the surface sponge's top under world (x, y) of `at` lies below its nominal
+/// height after settling `seconds` on the table alone.
+fn settled_drop(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Result<f64, ExperimentError> {
+    let mut b = ModelBuilder::new();
+    add_table(&mut b, sponge);
+    let (min_corner, size) = sponge_corner(sponge);
+    let surface = add_surface_sponge(&mut b, sponge, min_corner, size)?;
+    let model = b.build()?;
+    let mut state = State::new(&model);
+    for _ in 0..(seconds / model.dt()).round() as usize {
+        step(&model, &mut state)?;
+    }
+    Ok(surface.height_under(&state, at).map_or(0.0, |z| size.z - z))
 }
 
 fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
@@ -355,18 +415,18 @@ fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
     nodes.iter().enumerate().filter(|(_, n)| n.z >= top - 1e-6).map(|(i, _)| i).collect()
 }
 
-/// Height (base frame) of the nominal surface under base-frame (x, y).
-fn nominal_surface_z(body: Body, _x: f64, y: f64) -> f64 {
+/// Height (base frame) of the surface under base-frame (x, y), `drop` below the nominal one.
+fn nominal_surface_z(body: Body, _x: f64, y: f64, drop: f64) -> f64 {
     let tilt = if body == Body::Cylinder { CYLINDER_TILT.tan() * (y - PATH_CENTRE[1]) } else { 0.0 };
-    -RCM_ABOVE_SURFACE + tilt
+    -RCM_ABOVE_SURFACE + tilt - drop
 }
 
-fn initial_joints(body: Body, setup: &ArmSetup) -> Result<[f64; 3], ExperimentError> {
+fn initial_joints(body: Body, setup: &ArmSetup, drop: f64) -> Result<[f64; 3], ExperimentError> {
     let probe = ProbePsm::new();
     match setup.start_xy {
         Some([x, y]) => {
             // Ball centre one radius plus the gap above the surface, on the way down the shaft.
-            let contact = Point3::new(x, y, nominal_surface_z(body, x, y) + PROBE_RADIUS);
+            let contact = Point3::new(x, y, nominal_surface_z(body, x, y, drop) + PROBE_RADIUS);
             let direction = contact.coords.normalize();
             let start = Point3::from(contact.coords - direction * setup.gap);
             Ok(probe.ik(&start)?)
@@ -377,7 +437,7 @@ fn initial_joints(body: Body, setup: &ArmSetup) -> Result<[f64; 3], ExperimentEr
             // Distance along the shaft at which the ball touches the nominal surface; the
             // tilted cylinder's height depends on y, so evaluate it once more where the first
             // guess lands (the tilt changes the height by < 1 mm over that correction).
-            let touch = |y: f64| (nominal_surface_z(body, 0.0, y) + PROBE_RADIUS) / shaft.z;
+            let touch = |y: f64| (nominal_surface_z(body, 0.0, y, drop) + PROBE_RADIUS) / shaft.z;
             let distance = touch(touch(PATH_CENTRE[1]) * shaft.y) - setup.gap;
             Ok([q1, q2, distance - psm::kinematics::probe::ball_distance(0.0)])
         }

@@ -131,20 +131,23 @@ pub fn force_roughness(run: &Run) -> Option<f64> {
 }
 
 fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError> {
-    if values.is_empty() || values.iter().any(|v| !(v.is_finite() && (0.0..=1.0).contains(v))) {
-        return Err(ExperimentError::invalid(field, format!("need at least one value in [0, 1], got {values:?}")));
+    if values.iter().any(|v| !(v.is_finite() && (0.0..=1.0).contains(v))) {
+        return Err(ExperimentError::invalid(field, format!("every value must be in [0, 1], got {values:?}")));
     }
     Ok(())
 }
 
-/// Test 3.1: Cartesian sliding at 2 N on the sponge for each kLST (at the thesis kMT) and each
-/// kMT (at the thesis kLST), `sliding.runs` paired runs each.
+/// Test 3.1: Cartesian sliding at 2 N on `options.sponge` for each kLST (at its kMT) and each
+/// kMT (at its kLST), `sliding.runs` paired runs each. Either list may be empty, not both.
 pub fn stiffness_sweep(
     options: &StiffnessSweepOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ExperimentError> {
     check_unit("k_lst", &options.k_lst)?;
     check_unit("k_mt", &options.k_mt)?;
+    if options.k_lst.is_empty() && options.k_mt.is_empty() {
+        return Err(ExperimentError::invalid("k_lst", "need at least one kLST or kMT value"));
+    }
     let base = options.sponge.clone();
     let mut specs = Vec::new();
     for &k in &options.k_lst {
