@@ -63,22 +63,32 @@ fn describe(c: &SweepCondition) {
 
 #[test]
 fn sweep_conditions_never_exceed_6n_nor_penetrate() {
-    // Every Test 3 condition once, at the thesis's sliding speed (6 s per segment): the
-    // thesis-like sponge at every kLST and kMT and both meshes, and the lattice sponge at the
-    // two kLST values whose runs reached 70 N and 6.3 N before the insertion supervisor.
+    // Every Test 3 condition of `probesim reproduce` once, at the thesis's sliding speed (6 s
+    // per segment): the thesis-like sponge at every kLST and kMT and both meshes, and the
+    // lattice resolutions. A sponge too soft to carry 2 N within the approach's travel fails
+    // its approach (recorded, not hidden); whatever ran must have stayed safe.
     let sliding = SlidingOptions { runs: 1, ..SlidingOptions::default() };
     let stiffness = StiffnessSweepOptions { sliding: sliding.clone(), ..StiffnessSweepOptions::default() };
-    let lattice = StiffnessSweepOptions {
-        sliding: sliding.clone(),
-        k_lst: vec![0.008, 0.08],
-        k_mt: vec![],
-        sponge: SpongeSpec::default(),
-    };
-    let mesh = SurfaceMeshSweepOptions { sliding, ..SurfaceMeshSweepOptions::default() };
+    let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..SurfaceMeshSweepOptions::default() };
+    let lattice = MeshSweepOptions { sliding, ..MeshSweepOptions::default() };
     let mut conditions = stiffness_sweep(&stiffness, &|| {}).unwrap().conditions;
-    conditions.extend(surface_mesh_sweep(&mesh, &|| {}).unwrap().conditions);
-    conditions.extend(stiffness_sweep(&lattice, &|| {}).unwrap().conditions);
+    conditions.extend(surface_mesh_sweep(&surface, &|| {}).unwrap().conditions);
+    conditions.extend(mesh_sweep(&lattice, &|| {}).unwrap().conditions);
     assert_eq!(conditions.len(), 6 + 2 + 2);
     conditions.iter().for_each(describe);
-    conditions.iter().flat_map(|c| &c.runs).for_each(assert_safe);
+    let runs: Vec<&Run> = conditions.iter().flat_map(|c| &c.runs).collect();
+    for run in &runs {
+        let what = format!("{} run {} ({})", run.experiment, run.index, run.variation);
+        let s = &run.safety;
+        assert!(
+            !s.force_limit_exceeded && s.max_contact_force_n <= FORCE_LIMIT_N,
+            "{what}: contact force reached {:.2} N",
+            s.max_contact_force_n
+        );
+        assert!(!s.penetrated, "{what}: the ball went {:.4} m below the surface", s.max_penetration_m);
+    }
+    // The thesis's own stiff conditions carry the probe: kLST 0.8 and every kMT >= 0.0005.
+    for c in conditions.iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
+        assert!(c.runs.iter().all(|r| r.aborted.is_none()), "{} = {} aborted", c.parameter, c.value);
+    }
 }

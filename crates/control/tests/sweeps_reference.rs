@@ -37,7 +37,6 @@ struct Press {
 enum Source {
     File(&'static str),
     BuiltIn([usize; 3]),
-    BuiltInIter([usize; 3], u32),
 }
 
 /// The sponge of `source` with `extra` bodies added.
@@ -51,15 +50,14 @@ fn build(source: &Source, extra: impl FnOnce(&mut ModelBuilder, &[Vector])) -> (
             extra(scene.builder_mut(), &nodes);
             (scene.finish().expect("press scene builds").0, nodes)
         }
-        Source::BuiltIn(_) | Source::BuiltInIter(..) => {
-            let (counts, it) = match source { Source::BuiltIn(c) => (c, 1), Source::BuiltInIter(c, i) => (c, *i), _ => unreachable!() };
+        Source::BuiltIn(counts) => {
             let [sx, sy, sz] = THESIS_SPONGE_SIZE;
             let mesh = box_surface(Vector::ZERO, Vector::new(sx, sy, sz), *counts).expect("mesh");
             let nodes = mesh.vertices.clone();
             let mut b = ModelBuilder::new();
             b.add_soft_body(
                 SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, THESIS_SPONGE_MASS)
-                    .material(SoftMaterial { piterations: it, ..SoftMaterial::thesis_sponge() }),
+                    .material(SoftMaterial::thesis_sponge()),
             );
             extra(&mut b, &nodes);
             (b.build().expect("press scene builds"), nodes)
@@ -102,8 +100,7 @@ fn press(source: Source, offset: [f64; 2]) -> Press {
     let (_, hi) = bounds(&nodes);
     let at = ball_at(&nodes);
     let positions = &state.soft_body(SoftBodyId(0)).positions;
-    let top: Vec<Vector> =
-        nodes.iter().zip(positions).filter(|(n, _)| n.z > hi.z - 1e-3).map(|(_, &p)| p).collect();
+    let top: Vec<Vector> = nodes.iter().zip(positions).filter(|(n, _)| n.z > hi.z - 1e-3).map(|(_, &p)| p).collect();
     let sag = hi.z - top.iter().map(|p| p.z).sum::<f64>() / top.len() as f64;
     // The settled top near the ball: the mean of the top nodes within 25 cm of it (the
     // corners of its cell on the 15 cm grids, more on finer ones).
@@ -136,10 +133,21 @@ fn built_in_thesis_sponge_sags_and_indents_like_cheese_stl() {
     let three_ds = press(Source::File("sponge_moreV.yaml"), [0.077, 0.077]);
     let coarse = press(Source::BuiltIn(THESIS_COARSE), [0.077, 0.077]);
     let refined = press(Source::BuiltIn(THESIS_REFINED), [0.077, 0.077]);
-    for (c, i) in [([13, 13, 7], 2), ([17, 17, 9], 4), ([17, 17, 9], 6), ([9, 9, 5], 2)] {
-        let t = std::time::Instant::now();
-        println!("built-in {c:?} it {i} {:?} {:?}", press(Source::BuiltInIter(c, i), [0.077, 0.077]), t.elapsed());
-    }
     println!("Cheese.STL {stl:?}\nCheese.3DS {three_ds:?}\nbuilt-in coarse {coarse:?}\nbuilt-in refined {refined:?}");
     assert_eq!((stl.nodes, three_ds.nodes), (251, 150), "welded node counts of the thesis meshes");
+    // Cheese.STL's 9 × 9 × 5 grid has 258 surface nodes; it lacks some and adds the nodes of
+    // the circle on its top, so the built-in coarse mesh has the same grid and 7 more nodes.
+    assert_eq!(coarse.nodes, 258);
+    // Same size, mass, material and grid spacing; the triangulations differ (Cheese.STL's
+    // diagonals and its circle, our checkerboard), and a membrane's sag and local stiffness
+    // depend on them. What must agree is the order of magnitude: both sag and indent by
+    // centimetres, within a factor 3 of each other.
+    for (what, ours, theirs) in [("sag", coarse.sag, stl.sag), ("indentation", coarse.indentation, stl.indentation)] {
+        assert!(ours > 0.0 && theirs > 0.0, "{what}: {ours} vs {theirs}");
+        let ratio = ours / theirs;
+        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{what}: built-in {ours:.4} m vs Cheese.STL {theirs:.4} m");
+    }
+    // Refining the grid at the same mass and Bullet kLST softens the membrane: its nodes are
+    // lighter and its links more in series per iteration, so the refined one sags more.
+    assert!(refined.sag > coarse.sag, "refined {refined:?} vs coarse {coarse:?}");
 }

@@ -4,7 +4,7 @@ use super::experiment_record::{ExperimentRecording, Selection};
 use crate::error::CliError;
 use control::experiment::{
     self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
-    StiffnessSweepOptions, summarize, write_csv,
+    StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, summarize, write_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -282,29 +282,31 @@ fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     bar
 }
 
-/// The Test 3 sweeps: DIR/<sweep>/<parameter>-<value>/run-<k>.csv and DIR/<sweep>/summary.json.
+/// The Test 3 sweeps: DIR/<sweep>/<parameter>-<value>/run-<k>.csv and DIR/<sweep>/summary.json
+/// (the mesh sweep: the thesis-like sponge coarse and refined, then the lattices, in one summary).
 fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::io::Write) -> Result<(), CliError> {
     let usage = |e: experiment::ExperimentError| match e {
         experiment::ExperimentError::InvalidOption { .. } => CliError::Usage(e.to_string()),
         other => CliError::Runtime(other.to_string()),
     };
     let runs = sliding.runs;
-    let result = if args.name == ExperimentName::StiffnessSweep {
+    let results: Vec<SweepResult> = if args.name == ExperimentName::StiffnessSweep {
         let options = StiffnessSweepOptions { sliding, ..Default::default() };
         let bar = progress_bar((options.k_lst.len() + options.k_mt.len()) * runs, args.name.name());
         let result = experiment::stiffness_sweep(&options, &|| bar.inc(1));
         bar.finish_and_clear();
-        result
+        vec![result.map_err(usage)?]
     } else {
-        let options = MeshSweepOptions { sliding, ..Default::default() };
-        let bar = progress_bar(options.counts.len() * runs, args.name.name());
-        let result = experiment::mesh_sweep(&options, &|| bar.inc(1));
+        let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..Default::default() };
+        let lattice = MeshSweepOptions { sliding, ..Default::default() };
+        let bar = progress_bar((surface.counts.len() + lattice.counts.len()) * runs, args.name.name());
+        let surface = experiment::surface_mesh_sweep(&surface, &|| bar.inc(1));
+        let lattice = experiment::mesh_sweep(&lattice, &|| bar.inc(1));
         bar.finish_and_clear();
-        result
-    }
-    .map_err(usage)?;
+        vec![surface.map_err(usage)?, lattice.map_err(usage)?]
+    };
     let dir = args.out.join(args.name.name());
-    for c in &result.conditions {
+    for c in results.iter().flat_map(|r| &r.conditions) {
         let run_dir = dir.join(format!("{}-{}", c.parameter, c.value));
         create_dir(&run_dir)?;
         for r in &c.runs {
@@ -312,7 +314,12 @@ fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::
         }
     }
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&result).map_err(|e| CliError::Runtime(e.to_string()))?;
+    let json = if results.len() == 1 {
+        serde_json::to_value(&results[0])
+    } else {
+        serde_json::to_value(serde_json::json!({ "surface_mesh": &results[0], "lattice": &results[1] }))
+    };
+    let text = json.and_then(|j| serde_json::to_string_pretty(&j)).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
     writeln!(out, "{}", path.display())?;
     Ok(())

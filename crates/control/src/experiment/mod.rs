@@ -33,8 +33,8 @@ pub use scene::{
 };
 pub use summary::{Comparison, ConditionSummary, Summary, summarize};
 pub use sweeps::{
-    MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, THESIS_REFINED,
-    SweepCondition, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
+    MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
+    THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;

@@ -220,8 +220,9 @@ pub struct Scene {
     /// sponge that sags, see `settle_s`).
     pub initial_q: [f64; 3],
     /// Time (s) the body is left to settle under gravity, the ball parked above it, before the
-    /// arm moves to `initial_q` and control starts: the thesis-like hollow sponge sags centimetres under its
-    /// own weight, as a real one lies settled on the table before the probe comes. 0 otherwise.
+    /// arm moves to `initial_q` and control starts: the thesis-like hollow sponge sags
+    /// centimetres under its own weight, as a real one lies settled on the table before the
+    /// probe comes. 0 otherwise.
     pub settle_s: f64,
 }
 
@@ -351,8 +352,9 @@ pub fn build_scene_with(
     // The arm starts `gap` above the *settled* surface under the start point (the base frame's
     // origin for a start by angles), but at most 6 cm below the nominal one: with the RCM 16 cm
     // above that, every start stays within the probe's 26.4 cm reach, and a sponge that
-    // collapsed deeper than the approach's travel beyond it fails its approach. While the body settles the ball waits 1 cm above the unsettled top, so the
-    // sagging surface never starts on the wrong side of it.
+    // collapsed deeper than the approach's travel beyond it fails its approach. While the body
+    // settles the ball waits 1 cm above the unsettled top, so the sagging surface never starts
+    // on the wrong side of it.
     let initial_q = initial_joints(body, setup, drop.min(MAX_START_DROP))?;
     let parked_q = if settle_s > 0.0 { initial_joints(body, setup, -0.01)? } else { initial_q };
     let arm = ProbePsmBuilder::new(base).initial_q(parked_q).gains(setup.gains).add_to(&mut b)?;
@@ -389,8 +391,8 @@ fn add_surface_sponge(
     let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
     // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending links, the
     // file's collision margin (1 mm), mass spread evenly.
-    let desc =
-        SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass()).material(sponge.material.clone());
+    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass())
+        .material(sponge.material.clone());
     let soft = b.add_soft_body(desc);
     Ok(Surface::Mesh { soft, triangles: top_triangles })
 }

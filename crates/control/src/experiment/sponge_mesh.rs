@@ -37,7 +37,8 @@ pub fn box_surface(min_corner: Vector, size: Vector, counts: [usize; 3]) -> Resu
         return Err(ExperimentError::invalid("sponge.size", format!("must be finite and > 0, got {size:?}")));
     }
     let [nx, ny, nz] = counts;
-    let on_surface = |i: usize, j: usize, k: usize| i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
+    let on_surface =
+        |i: usize, j: usize, k: usize| i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
     let mut index = vec![u32::MAX; nx * ny * nz];
     let mut vertices = Vec::new();
     let mut top_nodes = Vec::new();
@@ -165,11 +166,8 @@ mod tests {
     #[test]
     fn height_in_triangle_interpolates_the_top_face() {
         let s = thesis_coarse();
-        let hits: Vec<f64> = s
-            .top_triangles
-            .iter()
-            .filter_map(|&i| height_in_triangle(&s.vertices, s.triangles[i], 0.3, 0.7))
-            .collect();
+        let hits: Vec<f64> =
+            s.top_triangles.iter().filter_map(|&i| height_in_triangle(&s.vertices, s.triangles[i], 0.3, 0.7)).collect();
         // A point strictly inside one cell lies in exactly one of its two triangles.
         assert_eq!(hits, vec![0.426]);
         assert_eq!(height_in_triangle(&s.vertices, s.triangles[s.top_triangles[0]], 5.0, 5.0), None);

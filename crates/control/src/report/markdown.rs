@@ -3,7 +3,8 @@
 use super::Reproduction;
 use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING};
 use super::thesis::{
-    THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_SINUSOID, THESIS_SLIDING,
+    THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_SINUSOID,
+    THESIS_SLIDING, THESIS_SWEEP_SPONGE,
 };
 use crate::experiment::{Body, Comparison, ConditionSummary, Controller, SweepResult};
 use std::fmt::Write;
@@ -130,6 +131,12 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     }
 
     let _ = writeln!(s, "\n## Test 3.1: sponge stiffness, Cartesian sliding at 2 N\n");
+    let _ = writeln!(
+        s,
+        "On the thesis-like hollow sponge ({THESIS_SWEEP_SPONGE}), settled on the table before each run. \
+         An aborted run is an approach that did not reach 2 N within its 8 cm of travel: a membrane too \
+         soft to carry the probe.\n"
+    );
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
 
@@ -145,6 +152,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         crate::experiment::THESIS_SPONGE_MASS
     );
     mesh_table(&mut s, &r.surface_mesh, "surface grid");
+    let _ = writeln!(s, "\n{THESIS_MESH_FILES}");
 
     let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
     let _ = writeln!(

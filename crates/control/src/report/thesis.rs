@@ -35,3 +35,15 @@ pub const THESIS_SINUSOID: [(f64, &str); 2] = [(0.1, "< 0.1 N"), (5.0, "0.2–0.
 
 /// Test 3.2, in words.
 pub const THESIS_MESH: &str = "refined mesh: |F − F*| < 0.25 N, no Z jumps except at start and direction changes";
+
+/// The sponge of Test 3.1 and the coarse mesh of Test 3.2, in words.
+pub const THESIS_SWEEP_SPONGE: &str = "closed surface of a 1.228 × 1.228 × 0.426 m box, 10 kg, \
+     9 × 9 × 5 surface grid like `Cheese.STL`, kLST 0.7, kDP 0.001, kDF 10, kMT 0.0001 as \
+     `sponge_default.yaml`; each condition changes one of kLST, kMT";
+
+/// What the thesis's two sponge files are when loaded (our ADF loader, vertices welded).
+pub const THESIS_MESH_FILES: &str = "The thesis's files, loaded by our ADF loader: the coarse \
+     `sponge_default.yaml` (`Cheese.STL`) has 251 nodes, 15.3 cm apart on its top; the \"refined\" \
+     `sponge_moreV.yaml` (`Cheese.3DS`) has 150 nodes after welding, median edge 31 cm, and 10× the \
+     kMT (0.001): it is stiffer, not finer. A genuinely finer grid at the same Bullet settings is \
+     softer (lighter nodes, more links in series per solver iteration) and sags more.";
