@@ -138,6 +138,9 @@ fn stiffness_trend_is_measured() {
         k_lst: vec![0.008, 0.8],
         // The thesis sponge's own kMT: one condition, only to keep the sweep's kMT part short.
         k_mt: vec![0.0001],
+        // The lattice sponge this test was written for; the thesis-like hollow one cannot carry
+        // the probe at kLST 0.008 (tests/safety.rs).
+        sponge: control::experiment::SpongeSpec::default(),
     };
     let r = control::experiment::stiffness_sweep(&options, &|| {}).expect("sweep runs");
     for c in &r.conditions {

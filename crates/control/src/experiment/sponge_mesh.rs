@@ -106,7 +106,7 @@ pub fn height_in_triangle(positions: &[Vector], t: [u32; 3], x: f64, y: f64) -> 
     let wb = ((c.y - a.y) * (x - c.x) + (a.x - c.x) * (y - c.y)) / det;
     let wc = 1.0 - wa - wb;
     // 1e-9 of slack: points on a shared edge belong to both triangles despite round-off.
-    (wa >= -1e-9 && wb >= -1e-9 && wc >= -1e-9).then(|| wa * a.z + wb * b.z + wc * c.z)
+    (wa >= -1e-9 && wb >= -1e-9 && wc >= -1e-9).then_some(wa * a.z + wb * b.z + wc * c.z)
 }
 
 #[cfg(test)]

@@ -154,13 +154,15 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     mesh_table(&mut s, &r.surface_mesh, "surface grid");
     let _ = writeln!(s, "\n{THESIS_MESH_FILES}");
 
-    let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
-    let _ = writeln!(
-        s,
-        "The volumetric sponge of Tests 1–2 at other lattice resolutions; the jumps as the ball crosses \
-         lattice edges dominate the smoothness metric.\n"
-    );
-    mesh_table(&mut s, &r.mesh, "lattice");
+    if !r.mesh.conditions.is_empty() {
+        let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
+        let _ = writeln!(
+            s,
+            "The volumetric sponge of Tests 1–2 at other lattice resolutions; the jumps as the ball crosses \
+             lattice edges dominate the smoothness metric.\n"
+        );
+        mesh_table(&mut s, &r.mesh, "lattice");
+    }
 
     let _ = writeln!(s, "\n## Figures\n");
     for f in figures {

@@ -40,7 +40,9 @@ pub struct ReproduceOptions {
     pub seed: u64,
     /// Loop settings shared by all experiments.
     pub control: LoopOptions,
-    /// Lattices of the mesh sweep.
+    /// Lattices of the mesh sweep's second part; empty (the default) skips it: with the
+    /// thesis-like sponge's sweeps it would take `probesim reproduce` past 10 minutes on 2 cores
+    /// (`probesim experiment mesh-sweep` still runs it).
     pub mesh_counts: Vec<[usize; 3]>,
     /// Surface grids of the thesis-like sponge in the coarse-vs-refined mesh sweep.
     pub surface_mesh_counts: Vec<[usize; 3]>,
@@ -62,7 +64,7 @@ impl Default for ReproduceOptions {
             sinusoid_min_s: 4.0,
             seed: 0,
             control: LoopOptions::default(),
-            mesh_counts: MeshSweepOptions::default().counts,
+            mesh_counts: Vec::new(),
             surface_mesh_counts: SurfaceMeshSweepOptions::default().counts,
             extra_runs: DEFAULT_EXTRA_RUNS,
             preview_frequencies_hz: vec![5.0],
@@ -213,7 +215,16 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let stiffness_options = StiffnessSweepOptions { sliding: sliding_options.clone(), ..Default::default() };
     let stiffness = experiment::stiffness_sweep(&stiffness_options, progress)?;
     let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
-    let mesh = experiment::mesh_sweep(&mesh_options, progress)?;
+    let mesh = if options.mesh_counts.is_empty() {
+        SweepResult {
+            experiment: "mesh-sweep",
+            conditions: Vec::new(),
+            comparisons: Vec::new(),
+            roughness_comparisons: Vec::new(),
+        }
+    } else {
+        experiment::mesh_sweep(&mesh_options, progress)?
+    };
     let surface_mesh_options =
         SurfaceMeshSweepOptions { sliding: sliding_options.clone(), counts: options.surface_mesh_counts.clone() };
     let surface_mesh = experiment::surface_mesh_sweep(&surface_mesh_options, progress)?;
