@@ -168,8 +168,10 @@ mod tests {
         let s = thesis_coarse();
         let hits: Vec<f64> =
             s.top_triangles.iter().filter_map(|&i| height_in_triangle(&s.vertices, s.triangles[i], 0.3, 0.7)).collect();
-        // A point strictly inside one cell lies in exactly one of its two triangles.
-        assert_eq!(hits, vec![0.426]);
+        // A point strictly inside one cell lies in exactly one of its two triangles; the
+        // barycentric weights of three equal heights sum to 1 up to f64 round-off.
+        assert_eq!(hits.len(), 1, "{hits:?}");
+        assert!((hits[0] - 0.426).abs() < 1e-12, "{hits:?}");
         assert_eq!(height_in_triangle(&s.vertices, s.triangles[s.top_triangles[0]], 5.0, 5.0), None);
     }
 
