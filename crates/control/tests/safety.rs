@@ -65,16 +65,21 @@ fn describe(c: &SweepCondition) {
 fn sweep_conditions_never_exceed_6n_nor_penetrate() {
     // Every Test 3 condition of `probesim reproduce` once, at the thesis's sliding speed (6 s
     // per segment): the thesis-like sponge at every kLST and kMT and both meshes, and the
-    // lattice resolutions. A sponge too soft to carry 2 N within the approach's travel fails
-    // its approach (recorded, not hidden); whatever ran must have stayed safe.
+    // lattice resolutions; and the lattice sponge at the two kLST values whose runs reached
+    // 68 N and 18 N before the supervisor's indentation limit (the ball pushed through the
+    // sponge onto the table). A sponge too soft to carry 2 N within the approach's travel
+    // fails its approach (recorded, not hidden); whatever ran must have stayed safe.
     let sliding = SlidingOptions { runs: 1, ..SlidingOptions::default() };
     let stiffness = StiffnessSweepOptions { sliding: sliding.clone(), ..StiffnessSweepOptions::default() };
     let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..SurfaceMeshSweepOptions::default() };
-    let lattice = MeshSweepOptions { sliding, ..MeshSweepOptions::default() };
+    let lattice = MeshSweepOptions { sliding: sliding.clone(), ..MeshSweepOptions::default() };
+    let soft_lattice =
+        StiffnessSweepOptions { sliding, k_lst: vec![0.008, 0.08], k_mt: vec![], sponge: SpongeSpec::default() };
     let mut conditions = stiffness_sweep(&stiffness, &|| {}).unwrap().conditions;
     conditions.extend(surface_mesh_sweep(&surface, &|| {}).unwrap().conditions);
     conditions.extend(mesh_sweep(&lattice, &|| {}).unwrap().conditions);
-    assert_eq!(conditions.len(), 6 + 2 + 2);
+    conditions.extend(stiffness_sweep(&soft_lattice, &|| {}).unwrap().conditions);
+    assert_eq!(conditions.len(), 6 + 2 + 2 + 2);
     conditions.iter().for_each(describe);
     let runs: Vec<&Run> = conditions.iter().flat_map(|c| &c.runs).collect();
     for run in &runs {
@@ -88,7 +93,7 @@ fn sweep_conditions_never_exceed_6n_nor_penetrate() {
         assert!(!s.penetrated, "{what}: the ball went {:.4} m below the surface", s.max_penetration_m);
     }
     // The thesis's own stiff conditions carry the probe: kLST 0.8 and every kMT >= 0.0005.
-    for c in conditions.iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
+    for c in conditions[..6].iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
         assert!(c.runs.iter().all(|r| r.aborted.is_none()), "{} = {} aborted", c.parameter, c.value);
     }
 }

@@ -261,6 +261,9 @@ pub(crate) struct ControlLoop {
     force_limit: f64,
     supervisor_force: Option<f64>,
     insertion_stiffness: f64,
+    /// Base-frame tip height at the start, `gap` above the body: the reference of the
+    /// supervisor's indentation limit.
+    start_z: f64,
     pub rows: Vec<Row>,
     pub safety: Safety,
     pub observer: Option<Box<dyn LoopObserver>>,
@@ -313,6 +316,8 @@ impl ControlLoop {
                 scene.sensor.update(&state);
             }
         }
+        let tip = scene.arm.tip_position(&state);
+        let start_z = scene.arm.base.to_base(&Point3::new(tip.x, tip.y, tip.z)).z;
         Ok(Self {
             scene,
             state,
@@ -322,6 +327,7 @@ impl ControlLoop {
             force_limit: options.force_limit,
             supervisor_force: options.supervisor_force,
             insertion_stiffness: options.insertion_stiffness,
+            start_z,
             rows: Vec::new(),
             safety: Safety::default(),
             observer: None,
@@ -405,9 +411,25 @@ impl ControlLoop {
     /// 6 N limit for the servo's dynamics); and when the sensor reads more than F_s anyway
     /// (the body squeezed against the table, an impact), it pulls the command back by the
     /// excess over K. Only the insertion is touched: the path (q1, q2) stays the law's.
+    ///
+    /// It also holds an insertion limit for the whole run: the ball may not go more than the
+    /// scene's `max_indentation` below its start (`gap` above the body), so a sponge too soft
+    /// to carry the probe is not pushed through to the table (the rigid
+    /// contact there, not the arm, made the 18–68 N spikes: the servo pushed with ≤ 4.5 N).
     fn supervise(&mut self, reading: &Reading, mut q: [f64; 3]) -> [f64; 3] {
         let k = self.insertion_stiffness;
         let servo_force = |q3: f64| k * (q3 - reading.q[2]);
+        if let (Some(_), Some(max)) = (self.supervisor_force, self.scene.max_indentation) {
+            let z0 = self.start_z;
+            let [x, y, z] = reading.tip;
+            // Insertion per metre of depth: the shaft runs from the RCM (base origin) to the tip.
+            let shaft_z = (z.abs() / (x * x + y * y + z * z).sqrt()).max(0.1);
+            let cap = reading.q[2] + (z - (z0 - max)).max(0.0) / shaft_z;
+            if q[2] > cap {
+                q[2] = cap;
+                self.safety.supervisor_ticks += 1;
+            }
+        }
         if let Some(f_s) = self.supervisor_force {
             let excess = (reading.raw - f_s).max(0.0);
             let cap = reading.q[2] + (f_s - excess) / k;

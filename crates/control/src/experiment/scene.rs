@@ -224,7 +224,16 @@ pub struct Scene {
     /// centimetres under its own weight, as a real one lies settled on the table before the
     /// probe comes. 0 otherwise.
     pub settle_s: f64,
+    /// Deepest the supervisor lets the ball go below its start (m), or `None`
+    /// where nothing lies under the body for it to be squeezed against (rigid cylinder,
+    /// cloth): [`MAX_INDENTATION_FRACTION`] of a sponge's thickness.
+    pub max_indentation: Option<f64>,
 }
+
+/// Fraction of a sponge's thickness the ball may indent it: a sponge too soft to carry the
+/// probe above that would otherwise be pushed through to the table, where the rigid contact
+/// gave 18–68 N spikes (lattice sponge at kLST 0.08 and 0.008).
+pub const MAX_INDENTATION_FRACTION: f64 = 0.6;
 
 /// Settling time of the thesis-like sponge (s): kDP = 0.001 per 1 ms step damps node velocities
 /// as e^(−t), so after 4 s 2 % of the initial motion is left.
@@ -360,7 +369,8 @@ pub fn build_scene_with(
     let arm = ProbePsmBuilder::new(base).initial_q(parked_q).gains(setup.gains).add_to(&mut b)?;
     let model = b.build()?;
     let sensor = JointWrenchSensor::with_model(&arm, &model, sensor)?;
-    Ok(Scene { body, model, arm, sensor, surface, initial_q, settle_s })
+    let max_indentation = (body == Body::Sponge).then_some(MAX_INDENTATION_FRACTION * sponge.size()[2]);
+    Ok(Scene { body, model, arm, sensor, surface, initial_q, settle_s, max_indentation })
 }
 
 fn sponge_corner(sponge: &SpongeSpec) -> (Vector, Vector) {
