@@ -21,11 +21,11 @@ pub enum ExperimentName {
     Cartesian,
     /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz.
     Sinusoid,
-    /// Test 3.1: Cartesian sliding on the sponge with kLST 0.008/0.08/0.8 and kMT
-    /// 0.0005/0.005/0.05 (--body and --controller are ignored).
+    /// Test 3.1: Cartesian sliding on the thesis-like hollow sponge with kLST 0.008/0.08/0.8
+    /// and kMT 0.0005/0.005/0.05 (--body and --controller are ignored).
     StiffnessSweep,
-    /// Test 3.2: Cartesian sliding on 5x5x3, 9x9x5 and 13x13x7 sponge lattices of one size
-    /// (--body and --controller are ignored).
+    /// Test 3.2: Cartesian sliding on the thesis-like sponge meshed 9x9x5 and 17x17x9, then on
+    /// 5x5x3 and 9x9x5 sponge lattices (--body and --controller are ignored).
     MeshSweep,
 }
 
