@@ -40,3 +40,60 @@ fn sinusoid_never_exceeds_6n_nor_penetrates_on_any_body() {
     assert_eq!(runs.len(), 6);
     runs.iter().for_each(assert_safe);
 }
+
+/// Prints what a sweep condition's runs did, for the record of the test log.
+fn describe(c: &SweepCondition) {
+    for r in &c.runs {
+        println!(
+            "{} = {}: mean |e| {:?} N, roughness {:?}, max contact {:.2} N, max servo {:.2} N, supervisor ticks {}, \
+             depth {:.4} m, aborted {:?}, wall {:.1} s",
+            c.parameter,
+            c.value,
+            r.metrics.as_ref().map(|m| m.mean_abs_error),
+            force_roughness(r),
+            r.safety.max_contact_force_n,
+            r.safety.max_servo_force_n,
+            r.safety.supervisor_ticks,
+            r.safety.max_penetration_m,
+            r.aborted,
+            r.wall_s
+        );
+    }
+}
+
+#[test]
+fn sweep_conditions_never_exceed_6n_nor_penetrate() {
+    // Every Test 3 condition of `probesim reproduce` once, at the thesis's sliding speed (6 s
+    // per segment): the thesis-like sponge at every kLST and kMT and both meshes, and the
+    // lattice resolutions; and the lattice sponge at the two kLST values whose runs reached
+    // 68 N and 18 N before the supervisor's indentation limit (the ball pushed through the
+    // sponge onto the table). A sponge too soft to carry 2 N within the approach's travel
+    // fails its approach (recorded, not hidden); whatever ran must have stayed safe.
+    let sliding = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let stiffness = StiffnessSweepOptions { sliding: sliding.clone(), ..StiffnessSweepOptions::default() };
+    let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..SurfaceMeshSweepOptions::default() };
+    let lattice = MeshSweepOptions { sliding: sliding.clone(), ..MeshSweepOptions::default() };
+    let soft_lattice =
+        StiffnessSweepOptions { sliding, k_lst: vec![0.008, 0.08], k_mt: vec![], sponge: SpongeSpec::default() };
+    let mut conditions = stiffness_sweep(&stiffness, &|| {}).unwrap().conditions;
+    conditions.extend(surface_mesh_sweep(&surface, &|| {}).unwrap().conditions);
+    conditions.extend(mesh_sweep(&lattice, &|| {}).unwrap().conditions);
+    conditions.extend(stiffness_sweep(&soft_lattice, &|| {}).unwrap().conditions);
+    assert_eq!(conditions.len(), 6 + 2 + 2 + 2);
+    conditions.iter().for_each(describe);
+    let runs: Vec<&Run> = conditions.iter().flat_map(|c| &c.runs).collect();
+    for run in &runs {
+        let what = format!("{} run {} ({})", run.experiment, run.index, run.variation);
+        let s = &run.safety;
+        assert!(
+            !s.force_limit_exceeded && s.max_contact_force_n <= FORCE_LIMIT_N,
+            "{what}: contact force reached {:.2} N",
+            s.max_contact_force_n
+        );
+        assert!(!s.penetrated, "{what}: the ball went {:.4} m below the surface", s.max_penetration_m);
+    }
+    // The thesis's own stiff conditions carry the probe: kLST 0.8 and every kMT >= 0.0005.
+    for c in conditions[..6].iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
+        assert!(c.runs.iter().all(|r| r.aborted.is_none()), "{} = {} aborted", c.parameter, c.value);
+    }
+}

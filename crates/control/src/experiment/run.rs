@@ -49,6 +49,9 @@ pub struct LoopOptions {
     pub insertion_stiffness: f64,
     /// Contact force that flags a run as unsafe (N). Default 6.
     pub force_limit: f64,
+    /// The insertion supervisor's force bound (N), or `None` to run the laws unsupervised.
+    /// Default 4.5 (¾ of the 6 N limit). See [`ControlLoop`]'s `supervise`.
+    pub supervisor_force: Option<f64>,
     /// Gap between ball and surface at the start (m). Default 2 mm.
     pub gap: f64,
     /// Approach insertion step Δl per tick (m). Default 0.1 mm: with the ~200 N/m insertion
@@ -74,6 +77,7 @@ impl Default for LoopOptions {
             sensor: SensorModelConfig::default(),
             insertion_stiffness: 200.0,
             force_limit: 6.0,
+            supervisor_force: Some(4.5),
             gap: 0.002,
             approach_step: 1e-4,
             approach_tolerance: 0.1,
@@ -187,6 +191,11 @@ pub struct Safety {
     pub max_penetration_m: f64,
     /// Whether the ball went more than its radius below the surface (centre below it).
     pub penetrated: bool,
+    /// Largest force the insertion servo pushed with, K·(commanded − read insertion) (N): the
+    /// static part of the contact force, which the supervisor bounds.
+    pub max_servo_force_n: f64,
+    /// Control ticks at which the supervisor overrode the law's insertion command.
+    pub supervisor_ticks: u32,
 }
 
 /// Tracking metrics of a run (after the approach).
@@ -250,6 +259,11 @@ pub(crate) struct ControlLoop {
     filter: MovingAverage,
     steps_per_tick: usize,
     force_limit: f64,
+    supervisor_force: Option<f64>,
+    insertion_stiffness: f64,
+    /// Base-frame tip height at the start, `gap` above the body: the reference of the
+    /// supervisor's indentation limit.
+    start_z: f64,
     pub rows: Vec<Row>,
     pub safety: Safety,
     pub observer: Option<Box<dyn LoopObserver>>,
@@ -272,7 +286,38 @@ impl ControlLoop {
         if !(options.force_limit.is_finite() && options.force_limit > 0.0) {
             return Err(ExperimentError::invalid("force_limit", format!("must be > 0, got {}", options.force_limit)));
         }
-        let state = State::new(&scene.model);
+        if let Some(f) = options.supervisor_force
+            && !(f.is_finite() && f > 0.0 && f < options.force_limit)
+        {
+            return Err(ExperimentError::invalid(
+                "supervisor_force",
+                format!("must be in (0, force_limit = {}), got {f}", options.force_limit),
+            ));
+        }
+        if !(options.insertion_stiffness.is_finite() && options.insertion_stiffness > 0.0) {
+            return Err(ExperimentError::invalid(
+                "insertion_stiffness",
+                format!("must be finite and > 0, got {}", options.insertion_stiffness),
+            ));
+        }
+        let mut state = State::new(&scene.model);
+        let mut scene = scene;
+        // The body settles with the ball parked above it, then the arm moves to its start
+        // pose: 0.5 s is 15 time constants of the critically damped insertion (ω ≈ 30 rad/s at
+        // 200 N/m). The sensor follows every step.
+        if scene.settle_s > 0.0 {
+            let settle = (scene.settle_s / scene.model.dt()).round() as usize;
+            let reach = (0.5 / scene.model.dt()).round() as usize;
+            for i in 0..settle + reach {
+                if i == settle {
+                    scene.arm.set_joint_positions(&mut state, scene.initial_q)?;
+                }
+                step(&scene.model, &mut state)?;
+                scene.sensor.update(&state);
+            }
+        }
+        let tip = scene.arm.tip_position(&state);
+        let start_z = scene.arm.base.to_base(&Point3::new(tip.x, tip.y, tip.z)).z;
         Ok(Self {
             scene,
             state,
@@ -280,6 +325,9 @@ impl ControlLoop {
             filter,
             steps_per_tick: steps as usize,
             force_limit: options.force_limit,
+            supervisor_force: options.supervisor_force,
+            insertion_stiffness: options.insertion_stiffness,
+            start_z,
             rows: Vec::new(),
             safety: Safety::default(),
             observer: None,
@@ -329,6 +377,7 @@ impl ControlLoop {
             // No step since `read`: the sensor still holds the reading that was filtered.
             observer.tick(&self.scene.model, &self.state, row, self.scene.sensor.last().z);
         }
+        let q = self.supervise(reading, q);
         self.scene.probe_limits_check(&q)?;
         self.scene.arm.set_joint_positions(&mut self.state, q)?;
         for _ in 0..self.steps_per_tick {
@@ -351,6 +400,46 @@ impl ControlLoop {
     /// Joints for a base-frame tip position.
     pub fn ik(&self, p: [f64; 3]) -> Result<[f64; 3], ExperimentError> {
         Ok(self.probe.ik(&Point3::new(p[0], p[1], p[2]))?)
+    }
+
+    /// The insertion supervisor, between every law and the arm.
+    ///
+    /// The insertion is a compliant servo of stiffness K in series with the body, so the static
+    /// force it can put on the body is K·(q3_commanded − q3_read), whatever the law commands
+    /// and however far its integrator has wound up. The supervisor caps that deflection at
+    /// F_s/K, so no law can push with more than F_s (4.5 N by default, leaving 1.5 N to the
+    /// 6 N limit for the servo's dynamics); and when the sensor reads more than F_s anyway
+    /// (the body squeezed against the table, an impact), it pulls the command back by the
+    /// excess over K. Only the insertion is touched: the path (q1, q2) stays the law's.
+    ///
+    /// It also holds an insertion limit for the whole run: the ball may not go more than the
+    /// scene's `max_indentation` below its start (`gap` above the body), so a sponge too soft
+    /// to carry the probe is not pushed through to the table (the rigid
+    /// contact there, not the arm, made the 18–68 N spikes: the servo pushed with ≤ 4.5 N).
+    fn supervise(&mut self, reading: &Reading, mut q: [f64; 3]) -> [f64; 3] {
+        let k = self.insertion_stiffness;
+        let servo_force = |q3: f64| k * (q3 - reading.q[2]);
+        if let (Some(_), Some(max)) = (self.supervisor_force, self.scene.max_indentation) {
+            let z0 = self.start_z;
+            let [x, y, z] = reading.tip;
+            // Insertion per metre of depth: the shaft runs from the RCM (base origin) to the tip.
+            let shaft_z = (z.abs() / (x * x + y * y + z * z).sqrt()).max(0.1);
+            let cap = reading.q[2] + (z - (z0 - max)).max(0.0) / shaft_z;
+            if q[2] > cap {
+                q[2] = cap;
+                self.safety.supervisor_ticks += 1;
+            }
+        }
+        if let Some(f_s) = self.supervisor_force {
+            let excess = (reading.raw - f_s).max(0.0);
+            let cap = reading.q[2] + (f_s - excess) / k;
+            if q[2] > cap {
+                q[2] = cap;
+                self.safety.supervisor_ticks += 1;
+            }
+        }
+        self.safety.max_servo_force_n = self.safety.max_servo_force_n.max(servo_force(q[2]));
+        q
     }
 
     fn check_safety(&mut self) {
