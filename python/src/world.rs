@@ -55,7 +55,7 @@ impl World {
         let loaded = py.detach(|| -> Result<_, sim_core::scene::SceneError> {
             let parsed = parse_launch(&files)?;
             let mut build = SceneBuild::new(&parsed)?;
-            build.builder_mut().solver_mut().dt = dt;
+            build.builder_mut().solver_mut().set_dt(dt);
             let (mut model, _info) = build.finish()?;
             // The scene build turns Bullet's per-step `max motor impulse` into a force cap at
             // the builder's 1 ms step; at another dt the same impulse per step is a different force.

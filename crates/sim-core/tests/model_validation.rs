@@ -134,3 +134,15 @@ fn non_finite_joint_target_is_an_input_error() {
     s.set_joint_target(j, f64::NAN);
     assert!(matches!(step(&model, &mut s), Err(SimError::InvalidInput(_))));
 }
+
+#[test]
+fn set_dt_keeps_the_default_contact_frequency_valid_for_long_timesteps() {
+    // dt = 2 ms with the default 4 substeps puts the 1 kHz contact at the substep Nyquist limit
+    // (rejected); set_dt picks 8 substeps of 0.25 ms, and 1 ms keeps the default 4.
+    for (dt, substeps) in [(0.002, 8), (0.001, 4), (0.0005, 2), (0.0001, 1)] {
+        let mut b = ModelBuilder::new();
+        b.solver_mut().set_dt(dt);
+        assert_eq!(b.solver_mut().rigid_substeps, substeps, "dt {dt}");
+        assert!(b.build().is_ok(), "dt {dt} builds");
+    }
+}

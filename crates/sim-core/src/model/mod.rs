@@ -59,6 +59,21 @@ impl Default for SolverParams {
 }
 
 impl SolverParams {
+    /// Longest rapier substep the defaults are validated for (s): 1 ms over 4 substeps.
+    pub const DEFAULT_SUBSTEP: f64 = 0.00025;
+
+    /// Sets the timestep with the fewest rigid substeps that keep each at most
+    /// [`Self::DEFAULT_SUBSTEP`], so the default contact frequency stays below the substep
+    /// Nyquist limit whatever `dt` (a bare `dt = 0.002` with 4 substeps would be rejected).
+    /// A non-finite or non-positive `dt` is stored as given and rejected when the model is built.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+        if dt.is_finite() && dt > 0.0 {
+            // The 1e-9 absorbs the round-off of a ratio that is an integer on paper (1 ms / 0.25 ms).
+            self.rigid_substeps = ((dt / Self::DEFAULT_SUBSTEP - 1e-9).ceil() as usize).clamp(1, 64);
+        }
+    }
+
     fn validate(&self) -> Result<(), ModelError> {
         if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
             return Err(ModelError::new("world", "dt", format!("must be in (0, 0.1] s, got {}", self.dt)));
