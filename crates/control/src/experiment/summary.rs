@@ -187,8 +187,10 @@ fn compare(a: &ConditionSummary, b: &ConditionSummary, force: Force) -> Comparis
 
 /// Paired two-sided Wilcoxon of `x` (condition `a`) against `y` (condition `b`).
 pub(crate) fn compare_series(a: &str, b: &str, x: &[f64], y: &[f64], force: &'static str) -> Comparison {
-    let (p_value, note) = if x.len() != y.len() {
-        (None, Some("conditions have different numbers of completed runs".to_string()))
+    let (p_value, note) = if x.is_empty() || y.is_empty() {
+        (None, Some(format!("no completed runs to pair ({} vs {})", x.len(), y.len())))
+    } else if x.len() != y.len() {
+        (None, Some(format!("conditions have different numbers of completed runs ({} vs {})", x.len(), y.len())))
     } else {
         match wilcoxon_paired(x, y, &WilcoxonOptions::default()) {
             Ok(r) => (Some(r.p_value), None),
