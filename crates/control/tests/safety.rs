@@ -12,6 +12,11 @@ fn assert_safe(run: &Run) {
     let what = format!("{} {} {} run {}", run.experiment, run.body.name(), run.controller.name(), run.index);
     assert_eq!(run.aborted, None, "{what} aborted");
     assert!(run.approach_reached_s.is_some(), "{what}: approach did not reach its target");
+    assert_within_limits(run, &what);
+}
+
+/// Under the force limit and not through the surface (whether or not the run completed).
+fn assert_within_limits(run: &Run, what: &str) {
     let s = &run.safety;
     assert!(
         !s.force_limit_exceeded && s.max_contact_force_n <= FORCE_LIMIT_N,
@@ -84,13 +89,7 @@ fn sweep_conditions_never_exceed_6n_nor_penetrate() {
     let runs: Vec<&Run> = conditions.iter().flat_map(|c| &c.runs).collect();
     for run in &runs {
         let what = format!("{} run {} ({})", run.experiment, run.index, run.variation);
-        let s = &run.safety;
-        assert!(
-            !s.force_limit_exceeded && s.max_contact_force_n <= FORCE_LIMIT_N,
-            "{what}: contact force reached {:.2} N",
-            s.max_contact_force_n
-        );
-        assert!(!s.penetrated, "{what}: the ball went {:.4} m below the surface", s.max_penetration_m);
+        assert_within_limits(run, &what);
     }
     // The thesis's own stiff conditions carry the probe: kLST 0.8 and every kMT >= 0.0005.
     for c in conditions[..6].iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
