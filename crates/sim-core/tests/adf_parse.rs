@@ -1,9 +1,7 @@
 //! ADF parser: the ten real thesis files, a corpus of bad inputs with expected error kinds and
 //! locations, launch-wide checks, and a mutation property test.
 
-mod common;
-
-use common::{OBJECT_FILES, PSM_FILES, object, psm, world};
+use crate::common::{OBJECT_FILES, PSM_FILES, object, psm, world};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};

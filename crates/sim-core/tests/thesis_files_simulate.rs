@@ -2,9 +2,7 @@
 //! and builds, and simulates as described: each PSM holds its described pose, the cylinder stays
 //! put, the cloth settles on its pins. Files are read in place from the shared AMBF reference.
 
-mod common;
-
-use common::{OBJECT_FILES, PSM_FILES, descriptions, object, psm};
+use crate::common::{OBJECT_FILES, PSM_FILES, descriptions, object, psm};
 use std::path::PathBuf;
 
 use sim_core::math::Vector;

@@ -1,5 +1,5 @@
 //! Where the thesis's AMBF description files are, shared by the tests that read them in place.
-#![allow(dead_code)] // each test crate uses its own subset
+#![allow(dead_code)] // not every helper is used by every test file
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,12 @@
+//! Every integration test of this crate, compiled as one test binary: one link instead of
+//! one per file, which was a large part of a cold `scripts/test` on a 2-core machine.
+//! Each file below is a module; add new test files here.
+
+mod env;
+mod experiments;
+mod joint_space;
+mod preview;
+mod report;
+mod safety;
+mod sweeps_reference;
+mod wilcoxon_scipy;
