@@ -4,7 +4,7 @@
 use crate::error::SimError;
 use crate::math::Vector;
 use crate::model::{BodyKind, Model};
-use crate::soft::{contact, pose_matching, solver};
+use crate::soft::{cluster, contact, pose_matching, solver};
 use crate::state::{State, Wrench};
 
 mod denormals;
@@ -18,6 +18,8 @@ pub struct StepReport {
     pub node_contacts: usize,
     /// Sphere-vs-face contacts solved this step.
     pub face_contacts: usize,
+    /// Cluster-vs-collider contact joints solved this step (cluster-contact soft bodies).
+    pub cluster_contacts: usize,
 }
 
 /// Advances `state` by one timestep of `model`.
@@ -108,23 +110,38 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
                 pose_matching::update_frame(sm, ss);
             }
             pose_matching::apply(sm, ss);
-            contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
+            let clustered = sm.num_clusters() > 0;
+            if clustered {
+                // Bullet's CL_RS: cluster joints replace the node contacts (solveClusters runs
+                // before the link iterations, its split impulses after the velocities).
+                contact::clear(&mut state.buffers);
+                cluster::detect(sm, ss, &state.rigid, &state.buffers.colliders, h);
+                cluster::solve(sm, ss, &state.buffers.colliders, h);
+            } else {
+                contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
+            }
             for _ in 0..sm.desc.material.piterations {
                 solver::solve_links(sm, ss, h);
                 contact::solve(sm, ss, &mut state.buffers);
             }
             solver::finish_velocities(sm, ss, h);
+            if clustered {
+                cluster::apply_split(sm, ss, h);
+            }
             report.node_contacts += state.buffers.nodes.len();
             report.face_contacts += state.buffers.faces.len();
             let colliders = &state.rigid.colliders;
             let snaps = &state.buffers.colliders;
             let c = &mut state.contacts;
-            contact::reactions(sm, ss, &state.buffers, h, 1.0 / substeps as f64, |ci, force, point| {
+            let mut sink = |ci: u32, force: Vector, point: Vector| {
                 let body = colliders[ci as usize].body.0;
                 c.from_soft[body] += force;
                 c.torque_from_soft[body] += (point - snaps[ci as usize].com).cross(force);
                 c.per_soft[si * nb + body] += force;
-            });
+            };
+            contact::reactions(sm, ss, &state.buffers, h, 1.0 / substeps as f64, &mut sink);
+            cluster::reactions(ss, h, 1.0 / substeps as f64, &mut sink);
+            report.cluster_contacts += ss.clusters.num_joints();
         }
     }
     report

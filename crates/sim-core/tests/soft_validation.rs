@@ -2,6 +2,7 @@
 //! plus stability, pinning and determinism.
 
 use sim_core::prelude::*;
+use sim_core::model::RigidContact;
 
 fn no_gravity(b: &mut ModelBuilder) {
     b.solver_mut().gravity = Vector::ZERO;
@@ -226,4 +227,123 @@ fn same_model_and_inputs_give_bit_identical_states() {
     let hashes = [run(), run(), run()];
     assert_eq!(hashes[0], hashes[1]);
     assert_eq!(hashes[1], hashes[2]);
+}
+
+/// The closed, outward-wound surface of the box `[lo, lo + size]` meshed with `n` nodes per
+/// axis, and the indices of its top (+z) triangles.
+fn box_surface(lo: Vector, size: Vector, n: [usize; 3]) -> (Vec<Vector>, Vec<[u32; 3]>, Vec<usize>) {
+    let mut index = std::collections::HashMap::new();
+    let mut nodes = Vec::new();
+    let mut node = |c: [usize; 3]| -> u32 {
+        *index.entry(c).or_insert_with(|| {
+            let f = |a: usize| c[a] as f64 / (n[a] - 1) as f64;
+            nodes.push(lo + size * Vector::new(f(0), f(1), f(2)));
+            (nodes.len() - 1) as u32
+        })
+    };
+    let (mut triangles, mut top) = (Vec::new(), Vec::new());
+    for (axis, u, v) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
+        for max_side in [false, true] {
+            for a in 0..n[u] - 1 {
+                for b in 0..n[v] - 1 {
+                    let mut corner = |da: usize, db: usize| {
+                        let mut c = [0; 3];
+                        c[axis] = if max_side { n[axis] - 1 } else { 0 };
+                        c[u] = a + da;
+                        c[v] = b + db;
+                        node(c)
+                    };
+                    let (p00, p10, p11, p01) = (corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1));
+                    for mut t in [[p00, p10, p11], [p00, p11, p01]] {
+                        if !max_side {
+                            t.swap(1, 2);
+                        }
+                        if axis == 2 && max_side {
+                            top.push(triangles.len());
+                        }
+                        triangles.push(t);
+                    }
+                }
+            }
+        }
+    }
+    (nodes, triangles, top)
+}
+
+/// Distance (m) from `p` to the nearest of the triangles `top` of `x`.
+fn distance_to(x: &[Vector], triangles: &[[u32; 3]], top: &[usize], p: Vector) -> f64 {
+    use rapier3d_f64::parry::query::PointQuery;
+    use rapier3d_f64::parry::shape::Triangle;
+    top.iter()
+        .map(|&t| {
+            let [a, b, c] = triangles[t].map(|i| x[i as usize]);
+            Triangle::new(a, b, c).distance_to_local_point(p, true)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
+    // The thesis sponge (Cheese.STL's 1.228 × 1.228 × 0.426 m box surface, 9 × 9 × 5 grid,
+    // 10 kg, sponge_default.yaml's material) with Bullet's per-face cluster contact, on a table,
+    // pressed near its middle by a 7.5 mm ball pushed down with 2 N.
+    let mut b = ModelBuilder::new();
+    b.add_body(
+        RigidBodyDesc::fixed("table").translation(Vector::new(0.0, 0.0, -0.01)).collider(ColliderDesc::cuboid(0.7, 0.7, 0.01)),
+    );
+    let size = Vector::new(1.228, 1.228, 0.426);
+    let (nodes, triangles, top) = box_surface(Vector::new(-0.614, -0.614, 0.0), size, [9, 9, 5]);
+    let desc = SoftBodyDesc::from_mesh("sponge", nodes, triangles.clone(), 10.0)
+        .material(SoftMaterial::thesis_sponge())
+        .rigid_contact(RigidContact::Clusters);
+    let sponge = b.add_soft_body(desc);
+    let probe_mass = 0.01;
+    let probe = probe_on_slider(&mut b, Vector::new(0.03, 0.02, 0.45), probe_mass);
+    let model = b.build().unwrap();
+    let sm = &model.soft_bodies[0];
+    assert_eq!(sm.num_clusters(), triangles.len());
+    let mut s = State::new(&model);
+    s.set_external_force(probe, Vector::new(0.0, 0.0, -2.0 + probe_mass * 9.81));
+    // Kinetic energy from how far the nodes actually moved in a step: a node that a cluster's
+    // split impulse holds in place keeps a stored velocity it never moves with (Bullet's
+    // split impulses change positions only), so `SoftState::velocities` overstate the motion.
+    let dt = model.dt();
+    let mut previous = s.soft_body(sponge).positions.clone();
+    let (steps, window) = (8000, 1000);
+    let (mut peak, mut late_energy, mut force_sum) = (0.0f64, 0.0f64, 0.0);
+    let (mut worst_depth, mut late_depth) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for k in 0..steps {
+        let report = step(&model, &mut s).unwrap();
+        assert_eq!(report.node_contacts + report.face_contacts, 0, "cluster mode made node contacts");
+        let x = &s.soft_body(sponge).positions;
+        let moved: f64 =
+            x.iter().zip(&previous).zip(&sm.desc.masses).map(|((a, b), m)| 0.5 * m * ((*a - *b) / dt).length_squared()).sum();
+        let energy = moved + s.body_kinetic_energy(probe);
+        previous.copy_from_slice(x);
+        let tip = s.body_pose(probe).translation;
+        let depth = 0.0075 - distance_to(x, &triangles, &top, tip);
+        peak = peak.max(energy);
+        worst_depth = worst_depth.max(depth);
+        if k >= steps - window {
+            force_sum += s.contact_force(probe).z;
+            late_energy += energy / window as f64;
+            late_depth = late_depth.max(depth);
+        }
+    }
+    let force = force_sum / window as f64;
+    eprintln!(
+        "force {force:.4} N; depth worst {worst_depth:.5} m, last second {late_depth:.5} m; KE peak {peak:.3e} J, last second mean {late_energy:.3e} J"
+    );
+    // Static balance: the ball's 2 N net push is carried by the sponge. Averaged over the last
+    // second, the residual membrane motion (kDP 0.001/ms decays it as e^−t) leaves under 2 %.
+    assert!((force - 2.0).abs() < 0.04, "sponge carries {force} N of the 2 N push");
+    // Never through (the criterion: the ball's centre stays outside the surface).
+    assert!(worst_depth < 0.0075, "the ball sank {worst_depth} m into the sponge's top");
+    // At rest, Bullet's Baumgarte contact holds the ball where erp·|depth|/dt carries the push:
+    // |distance − margin| = F·dt²/(kSRHR_CL·m) = 2 mm for the 10 g ball, i.e. at most 1 mm
+    // past the 1 mm margin shell into the surface.
+    assert!(late_depth < 0.001, "at rest the ball sits {late_depth} m inside the sponge's top");
+    // Energy decays: the fall's kinetic energy is down by 3 orders of magnitude in the last
+    // second (kDP alone would give e^−2t ≈ 1e-6 after 7 s; the contact jitter is what remains).
+    assert!(late_energy < peak * 1e-3, "KE {late_energy} J vs peak {peak} J");
 }

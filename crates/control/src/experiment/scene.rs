@@ -10,6 +10,7 @@ use psm::kinematics::{Isometry3, Point3, ProbePsm, PsmBase};
 use psm::sensor::JointWrenchSensor;
 use psm::sensor_model::SensorModelConfig;
 use serde::Serialize;
+use sim_core::model::RigidContact;
 use sim_core::prelude::*;
 use sim_core::scenes::PROBE_RADIUS;
 
@@ -105,19 +106,33 @@ pub struct SpongeSpec {
     pub material: SoftMaterial,
     /// Lattice or thesis-like surface.
     pub shape: SpongeShape,
+    /// How the sponge meets the probe and the table: node contacts (the lattice's default) or
+    /// Bullet's per-face clusters (the thesis sponge's `flags: 18`, `clusters: 0`).
+    pub rigid_contact: RigidContact,
 }
 
 impl Default for SpongeSpec {
     fn default() -> Self {
-        Self { counts: SPONGE_COUNTS, material: SoftMaterial::thesis_sponge(), shape: SpongeShape::Lattice }
+        Self {
+            counts: SPONGE_COUNTS,
+            material: SoftMaterial::thesis_sponge(),
+            shape: SpongeShape::Lattice,
+            rigid_contact: RigidContact::Nodes,
+        }
     }
 }
 
 impl SpongeSpec {
-    /// The thesis-like hollow sponge ([`SpongeShape::ThesisSurface`]) with `counts` grid nodes
-    /// and the thesis sponge's material (`sponge_default.yaml`).
+    /// The thesis-like hollow sponge ([`SpongeShape::ThesisSurface`]) with `counts` grid nodes,
+    /// the thesis sponge's material and its cluster contact (`sponge_default.yaml`: `flags: 18`
+    /// is Bullet's CL_RS, `clusters: 0` one cluster per face).
     pub fn thesis_surface(counts: [usize; 3]) -> Self {
-        Self { counts, material: SoftMaterial::thesis_sponge(), shape: SpongeShape::ThesisSurface }
+        Self {
+            counts,
+            material: SoftMaterial::thesis_sponge(),
+            shape: SpongeShape::ThesisSurface,
+            rigid_contact: RigidContact::Clusters,
+        }
     }
 
     /// Extent (m) of the sponge along x, y, z.
@@ -217,12 +232,12 @@ pub struct Scene {
     /// The body's surface, for the penetration check.
     pub surface: Surface,
     /// Initial joints: above the start point, `gap` above the surface (the settled one for a
-    /// sponge that sags, see `settle_s`).
+    /// sponge that sags).
     pub initial_q: [f64; 3],
     /// Time (s) the body is left to settle under gravity, the ball parked above it, before the
-    /// arm moves to `initial_q` and control starts: the thesis-like hollow sponge sags
-    /// centimetres under its own weight, as a real one lies settled on the table before the
-    /// probe comes. 0 otherwise.
+    /// arm moves to `initial_q` and control starts. 0 for every built-in body: the thesis-like
+    /// hollow sponge, which sags up to 25 cm under its own weight, is settled alone on the
+    /// table beforehand and starts from that shape (see [`build_scene_with`]).
     pub settle_s: f64,
     /// Deepest the supervisor lets the ball go below its start (m), or `None`
     /// where nothing lies under the body for it to be squeezed against (rigid cylinder,
@@ -238,8 +253,6 @@ pub const MAX_INDENTATION_FRACTION: f64 = 0.6;
 /// Settling time of the thesis-like sponge (s): kDP = 0.001 per 1 ms step damps node velocities
 /// as e^(−t), so after 4 s 2 % of the initial motion is left.
 pub const SETTLE_S: f64 = 4.0;
-/// Deepest start below the nominal top (m), see [`build_scene_with`].
-const MAX_START_DROP: f64 = 0.06;
 
 /// How the arm is placed and driven.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -270,10 +283,6 @@ pub fn compliant_insertion_gains(stiffness: f64) -> [JointGains; 3] {
     gains
 }
 
-fn base_for(body: Body, sponge: &SpongeSpec) -> PsmBase {
-    PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z(sponge) + RCM_ABOVE_SURFACE))
-}
-
 /// Builds `body`'s scene with the arm placed per `setup` and a sensor per `sensor`.
 pub fn build_scene(body: Body, setup: &ArmSetup, sensor: SensorModelConfig) -> Result<Scene, ExperimentError> {
     build_scene_with(body, setup, sensor, &SpongeSpec::default())
@@ -290,17 +299,21 @@ pub fn build_scene_with(
         return Err(ExperimentError::invalid("gap", format!("must be finite and >= 0, got {}", setup.gap)));
     }
     let mut b = ModelBuilder::new();
-    let settle_s = match (body, sponge.shape) {
-        (Body::Sponge, SpongeShape::ThesisSurface) => SETTLE_S,
-        _ => 0.0,
+    // The thesis-like hollow sponge sags under its own weight, by 7 cm (kLST 0.7) to 23 cm
+    // (kLST 0.008) on the 9 × 9 × 5 grid: it is settled alone on the table, and the scene starts
+    // from that shape with the RCM `RCM_ABOVE_SURFACE` above the settled top under the start
+    // point, so the ball starts `gap` above the surface it is to touch, within the probe's
+    // reach, however far the sponge sagged (a start capped at 6 cm below the nominal top left
+    // the kLST 0.008 and 0.08 sponges and the refined grid out of the approach's reach).
+    let settled = match (body, sponge.shape) {
+        (Body::Sponge, SpongeShape::ThesisSurface) => {
+            let [x, y] = setup.start_xy.unwrap_or([0.0, 0.0]);
+            Some(settle_surface_sponge(sponge, Vector::new(x, y, 0.0), SETTLE_S)?)
+        }
+        _ => None,
     };
-    let base = base_for(body, sponge);
-    let drop = if settle_s > 0.0 {
-        let [x, y] = setup.start_xy.unwrap_or([0.0, 0.0]);
-        settled_drop(sponge, Vector::new(x, y, 0.0), settle_s)?
-    } else {
-        0.0
-    };
+    let drop = settled.as_ref().map_or(0.0, |s| s.drop);
+    let base = PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z(sponge) - drop + RCM_ABOVE_SURFACE));
     let [cx, cy] = PATH_CENTRE;
     let top = body.top_z(sponge);
     let surface = match body {
@@ -330,12 +343,15 @@ pub fn build_scene_with(
             match sponge.shape {
                 SpongeShape::Lattice => {
                     let spec = LatticeSpec { min_corner, size, counts: sponge.counts };
-                    let desc = SoftBodyDesc::lattice_bullet("sponge", spec, sponge.mass(), sponge.material.clone());
+                    let desc = SoftBodyDesc::lattice_bullet("sponge", spec, sponge.mass(), sponge.material.clone())
+                        .rigid_contact(sponge.rigid_contact);
                     let nodes = top_nodes(&desc.nodes, top);
                     let soft = b.add_soft_body(desc);
                     Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
                 }
-                SpongeShape::ThesisSurface => add_surface_sponge(&mut b, sponge, min_corner, size)?,
+                SpongeShape::ThesisSurface => {
+                    add_surface_sponge(&mut b, sponge, min_corner, size, settled.map(|s| s.positions))?
+                }
             }
         }
         Body::Cloth => {
@@ -358,15 +374,10 @@ pub fn build_scene_with(
             Surface::Nodes { soft, nodes, spacing: CLOTH_SIZE / (CLOTH_NODES - 1) as f64 }
         }
     };
-    // The arm starts `gap` above the *settled* surface under the start point (the base frame's
-    // origin for a start by angles), but at most 6 cm below the nominal one: with the RCM 16 cm
-    // above that, every start stays within the probe's 26.4 cm reach, and a sponge that
-    // collapsed deeper than the approach's travel beyond it fails its approach. While the body
-    // settles the ball waits 1 cm above the unsettled top, so the sagging surface never starts
-    // on the wrong side of it.
-    let initial_q = initial_joints(body, setup, drop.min(MAX_START_DROP))?;
-    let parked_q = if settle_s > 0.0 { initial_joints(body, setup, -0.01)? } else { initial_q };
-    let arm = ProbePsmBuilder::new(base).initial_q(parked_q).gains(setup.gains).add_to(&mut b)?;
+    // The base already sits above the settled surface: the arm starts `gap` above it.
+    let initial_q = initial_joints(body, setup, 0.0)?;
+    let settle_s = 0.0;
+    let arm = ProbePsmBuilder::new(base).initial_q(initial_q).gains(setup.gains).add_to(&mut b)?;
     let model = b.build()?;
     let sensor = JointWrenchSensor::with_model(&arm, &model, sensor)?;
     let max_indentation = (body == Body::Sponge).then_some(MAX_INDENTATION_FRACTION * sponge.size()[2]);
@@ -396,30 +407,48 @@ fn add_surface_sponge(
     sponge: &SpongeSpec,
     min_corner: Vector,
     size: Vector,
+    start: Option<Vec<Vector>>,
 ) -> Result<Surface, ExperimentError> {
     let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
     let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
     // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending links, the
     // file's collision margin (1 mm), mass spread evenly.
     let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass())
-        .material(sponge.material.clone());
+        .material(sponge.material.clone())
+        .rigid_contact(sponge.rigid_contact);
+    let desc = match start {
+        Some(positions) => desc.starting_at(positions),
+        None => desc,
+    };
     let soft = b.add_soft_body(desc);
     Ok(Surface::Mesh { soft, triangles: top_triangles })
 }
 
-/// How far (m) the surface sponge's top under world (x, y) of `at` lies below its nominal
-/// height after settling `seconds` on the table alone.
-fn settled_drop(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Result<f64, ExperimentError> {
+/// The thesis-like sponge after settling alone on its table.
+struct SettledSponge {
+    /// Node positions (m, world).
+    positions: Vec<Vector>,
+    /// How far (m) its top under the start point lies below the nominal top.
+    drop: f64,
+}
+
+/// Lets the surface sponge settle `seconds` on the table alone; `at` is the world (x, y) where
+/// the drop of its top is measured.
+fn settle_surface_sponge(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Result<SettledSponge, ExperimentError> {
     let mut b = ModelBuilder::new();
     add_table(&mut b, sponge);
     let (min_corner, size) = sponge_corner(sponge);
-    let surface = add_surface_sponge(&mut b, sponge, min_corner, size)?;
+    let surface = add_surface_sponge(&mut b, sponge, min_corner, size, None)?;
     let model = b.build()?;
     let mut state = State::new(&model);
     for _ in 0..(seconds / model.dt()).round() as usize {
         step(&model, &mut state)?;
     }
-    Ok(surface.height_under(&state, at).map_or(0.0, |z| size.z - z))
+    let drop = surface.height_under(&state, at).map_or(0.0, |z| size.z - z);
+    let Surface::Mesh { soft, .. } = surface else {
+        return Err(ExperimentError::invalid("sponge.shape", "the surface sponge has a mesh surface"));
+    };
+    Ok(SettledSponge { positions: state.soft_body(soft).positions.clone(), drop })
 }
 
 fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
@@ -452,6 +481,27 @@ fn initial_joints(body: Body, setup: &ArmSetup, drop: f64) -> Result<[f64; 3], E
             let touch = |y: f64| (nominal_surface_z(body, 0.0, y, drop) + PROBE_RADIUS) / shaft.z;
             let distance = touch(touch(PATH_CENTRE[1]) * shaft.y) - setup.gap;
             Ok([q1, q2, distance - psm::kinematics::probe::ball_distance(0.0)])
+        }
+    }
+}
+
+#[cfg(test)]
+mod scratch_diag {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn diag_settled_drop() {
+        for contact in [RigidContact::Nodes, RigidContact::Clusters] {
+            for counts in [[9, 9, 5], [17, 17, 9]] {
+                for k in [0.008, 0.08, 0.7, 0.8] {
+                    let mut s = SpongeSpec::thesis_surface(counts);
+                    s.rigid_contact = contact;
+                    s.material.k_lst = k;
+                    let d2 = settle_surface_sponge(&s, Vector::new(0.0, 0.0, 0.0), 2.0).unwrap().drop;
+                    let d4 = settle_surface_sponge(&s, Vector::new(0.0, 0.0, 0.0), 4.0).unwrap().drop;
+                    println!("{contact:?} counts {counts:?} kLST {k}: drop at 2 s {d2:.4}, 4 s {d4:.4} m");
+                }
+            }
         }
     }
 }

@@ -3,6 +3,7 @@
 //! Build one with [`ModelBuilder`], then create as many [`State`](crate::state::State)s from it
 //! as you like (batched environments, sweeps).
 
+pub(crate) mod cluster;
 pub mod joint;
 pub mod rigid;
 pub mod soft;
@@ -11,7 +12,7 @@ use crate::error::ModelError;
 use crate::math::Vector;
 pub use joint::{JointDesc, JointKind, PdMotor};
 pub use rigid::{Axis, BodyKind, ColliderDesc, MeshShape, RigidBodyDesc, Shape};
-pub use soft::{LatticeSpec, LinkDesc, LinkKind, LinkStiffness, SoftBodyDesc, SoftMaterial};
+pub use soft::{LatticeSpec, LinkDesc, LinkKind, LinkStiffness, RigidContact, SoftBodyDesc, SoftMaterial};
 
 /// Index of a rigid body in its [`Model`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -133,6 +134,8 @@ pub struct SoftBodyModel {
     /// Rest positions relative to the rest centre of mass (pose matching).
     pub(crate) rest_relative: Vec<Vector>,
     pub(crate) total_mass: f64,
+    /// One cluster per surface triangle in [`RigidContact::Clusters`] mode, else empty.
+    pub(crate) clusters: Vec<cluster::ClusterModel>,
 }
 
 impl SoftBodyModel {
@@ -166,7 +169,11 @@ impl SoftBodyModel {
         let total_mass: f64 = desc.masses.iter().sum();
         let com = desc.nodes.iter().zip(&desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / total_mass;
         let rest_relative = desc.nodes.iter().map(|p| *p - com).collect();
-        Self { desc, inv_mass, links, rest_relative, total_mass }
+        let clusters = match desc.rigid_contact {
+            RigidContact::Clusters => cluster::face_clusters(&desc),
+            RigidContact::Nodes => Vec::new(),
+        };
+        Self { desc, inv_mass, links, rest_relative, total_mass, clusters }
     }
 
     /// Number of nodes.
@@ -182,6 +189,11 @@ impl SoftBodyModel {
     /// Total mass of the free nodes (kg).
     pub fn total_mass(&self) -> f64 {
         self.total_mass
+    }
+
+    /// Number of contact clusters (one per surface triangle in cluster mode, else 0).
+    pub fn num_clusters(&self) -> usize {
+        self.clusters.len()
     }
 }
 

@@ -56,8 +56,19 @@ pub struct SoftMaterial {
     pub viterations: u32,
     /// Drift solver iterations (accepted).
     pub diterations: u32,
-    /// Cluster solver iterations (accepted).
+    /// Cluster solver iterations per step (Bullet's `citerations`), used by
+    /// [`RigidContact::Clusters`].
     pub citerations: u32,
+    /// Cluster contact hardness against dynamic rigid bodies kSRHR_CL ∈ [0, 1]: the fraction
+    /// of a cluster's penetration removed per step.
+    pub k_srhr_cl: f64,
+    /// Cluster contact hardness against static and kinematic bodies kSKHR_CL ∈ [0, 1].
+    pub k_skhr_cl: f64,
+    /// Share of a cluster's penetration correction against dynamic bodies applied as a split
+    /// (position-only) impulse, kSR_SPLT_CL ∈ [0, 1].
+    pub k_sr_splt_cl: f64,
+    /// The same against static and kinematic bodies, kSK_SPLT_CL ∈ [0, 1].
+    pub k_sk_splt_cl: f64,
 }
 
 impl Default for SoftMaterial {
@@ -80,6 +91,11 @@ impl Default for SoftMaterial {
             viterations: 0,
             diterations: 0,
             citerations: 4,
+            // btSoftBody::initDefaults.
+            k_srhr_cl: 0.1,
+            k_skhr_cl: 1.0,
+            k_sr_splt_cl: 0.5,
+            k_sk_splt_cl: 0.5,
         }
     }
 }
@@ -102,6 +118,10 @@ impl SoftMaterial {
             ("kKHR", self.k_khr),
             ("kSHR", self.k_shr),
             ("kAHR", self.k_ahr),
+            ("kSRHR_CL", self.k_srhr_cl),
+            ("kSKHR_CL", self.k_skhr_cl),
+            ("kSR_SPLT_CL", self.k_sr_splt_cl),
+            ("kSK_SPLT_CL", self.k_sk_splt_cl),
         ];
         for (field, v) in unit {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
@@ -130,6 +150,20 @@ impl SoftMaterial {
         }
         Ok(())
     }
+}
+
+/// How a soft body meets rigid colliders: the rigid-vs-soft bits of Bullet's
+/// `m_cfg.collisions` (AMBF's `flags`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RigidContact {
+    /// Bullet's `SDF_RS` (its default): each node meets the collider's surface, plus probesim's
+    /// sphere-vs-face contacts where [`SoftBodyDesc::face_contacts`] is set.
+    #[default]
+    Nodes,
+    /// Bullet's `CL_RS` with `generateClusters(0)`: every surface triangle is a cluster, a
+    /// rigid group of its three nodes (mass, inertia, centre of mass) that meets the collider
+    /// through an impulse joint; the cluster's impulse is spread back to its nodes.
+    Clusters,
 }
 
 /// How link stiffness is specified.
@@ -197,6 +231,11 @@ pub struct SoftBodyDesc {
     pub margin: f64,
     /// Whether sphere colliders also collide with the surface triangles.
     pub face_contacts: bool,
+    /// Node or cluster contact with rigid colliders.
+    pub rigid_contact: RigidContact,
+    /// Where the nodes start, if not at their rest positions `nodes` (e.g. a body settled
+    /// beforehand); links and pose matching keep `nodes` as the rest shape.
+    pub initial_positions: Option<Vec<Vector>>,
     /// Solver substeps per step (≥ 1). Physically stiff lattices (k·dt²/m ≫ 1, i.e. fine
     /// lattices of light nodes) converge with substeps where extra iterations would not.
     pub substeps: u32,
@@ -231,6 +270,8 @@ impl SoftBodyDesc {
             stiffness: LinkStiffness::Bullet,
             margin: 0.001,
             face_contacts: true,
+            rigid_contact: RigidContact::Nodes,
+            initial_positions: None,
             substeps: 1,
             defect: None,
         }
@@ -385,6 +426,8 @@ impl SoftBodyDesc {
             stiffness: LinkStiffness::Physical,
             margin: 0.0005,
             face_contacts: true,
+            rigid_contact: RigidContact::Nodes,
+            initial_positions: None,
             substeps: 1,
             defect: None,
         }
@@ -401,6 +444,8 @@ impl SoftBodyDesc {
             stiffness: LinkStiffness::Physical,
             margin: 0.0,
             face_contacts: false,
+            rigid_contact: RigidContact::Nodes,
+            initial_positions: None,
             substeps: 1,
             defect: Some((field, message)),
         }
@@ -486,6 +531,18 @@ impl SoftBodyDesc {
         self
     }
 
+    /// Sets how the body meets rigid colliders (node or cluster contact).
+    pub fn rigid_contact(mut self, mode: RigidContact) -> Self {
+        self.rigid_contact = mode;
+        self
+    }
+
+    /// Starts the nodes at `positions` (one per node, world frame) instead of their rest shape.
+    pub fn starting_at(mut self, positions: Vec<Vector>) -> Self {
+        self.initial_positions = Some(positions);
+        self
+    }
+
     /// Sets the contact margin (m).
     pub fn margin(mut self, margin: f64) -> Self {
         self.margin = margin;
@@ -499,6 +556,18 @@ impl SoftBodyDesc {
         }
         if self.nodes.is_empty() {
             return Err(ModelError::new(&owner, "nodes", "a soft body needs nodes"));
+        }
+        if let Some(start) = &self.initial_positions {
+            if start.len() != self.nodes.len() {
+                return Err(ModelError::new(
+                    &owner,
+                    "initial_positions",
+                    format!("{} positions for {} nodes", start.len(), self.nodes.len()),
+                ));
+            }
+            if let Some(i) = start.iter().position(|p| !p.is_finite()) {
+                return Err(ModelError::new(&owner, "initial_positions", format!("position {i} is not finite")));
+            }
         }
         if let Some(i) = self.nodes.iter().position(|p| !p.is_finite()) {
             return Err(ModelError::new(&owner, "nodes", format!("node {i} is not finite")));

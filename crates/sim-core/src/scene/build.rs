@@ -46,8 +46,11 @@
 //!   Triangles whose corners merged are dropped. `mass` is spread evenly over the nodes, `config`
 //!   maps one to one onto [`SoftMaterial`] (Bullet names), `bending constraint` ≥ 2 adds the
 //!   distance-2 bending links (Bullet's only common setting; larger distances are approximated
-//!   by 2 with a warning), and `collision margin` is the contact margin. Clusters, flags and the
-//!   soft body's inertial offset are not simulated; `randomize constraints` is not needed (links are
+//!   by 2 with a warning), and `collision margin` is the contact margin. `flags` and `clusters`
+//!   select the rigid-vs-soft contact as AMBF does (`m_cfg.collisions = flags`, and
+//!   `generateClusters(clusters)` whenever `clusters` is given): `CL_RS` (bit 0x02) with clusters
+//!   is per-face cluster contact, anything else node contact (see [`rigid_contact_mode`]). The
+//!   soft body's inertial offset is not simulated; `randomize constraints` is not needed (links are
 //!   solved in a fixed order, deterministically).
 //! - **World.** Gravity comes from the first file whose header sets it (default −9.81 m/s² on Z).
 //! - **Names.** ADF `name`s are kept; a name used in several namespaces is prefixed with its
@@ -68,7 +71,7 @@ use crate::math::{Pose, Rotation, Vector, rotation_from_rpy};
 use crate::mesh::{TriMesh, load_mesh};
 use crate::model::{
     Axis, BodyId, BodyKind, ColliderDesc, JointDesc, JointKind, LatticeSpec, MeshShape, ModelBuilder, RigidBodyDesc,
-    Shape, SoftBodyDesc, SoftMaterial,
+    RigidContact, Shape, SoftBodyDesc, SoftMaterial,
 };
 
 /// What a launch turned into, for `probesim scene check` and for drivers.
@@ -275,11 +278,12 @@ impl SceneBuild {
         let what = format!("{} has {nodes} vertices after duplicate removal", mesh_ref.path.display());
         check_fixed_nodes(cfg, nodes, &what)?;
         let config_path = format!("{}.config", soft.block);
-        if cfg.clusters > 0 {
-            let message = format!("`clusters: {}` is not simulated (node contacts are used)", cfg.clusters);
-            self.warn(&soft.location, &format!("{config_path}.clusters"), message);
+        let contact = rigid_contact_mode(cfg);
+        if let Some(message) = contact.warning {
+            self.warn(&soft.location, &format!("{config_path}.{}", contact.field), message);
         }
-        let mut desc = SoftBodyDesc::from_mesh(name, placed.vertices, triangles, soft.mass);
+        let mut desc =
+            SoftBodyDesc::from_mesh(name, placed.vertices, triangles, soft.mass).rigid_contact(contact.mode);
         match cfg.bending_constraint {
             Some(d) if d >= 2 => {
                 if d > 2 {
@@ -689,6 +693,51 @@ fn check_fixed_nodes(cfg: &SoftBodyConfig, nodes: usize, what: &str) -> Result<(
             ),
         }),
         None => Ok(()),
+    }
+}
+
+/// Bullet's rigid-vs-soft collision bits (`fCollision::RVSmask`) and their values.
+const RVS_MASK: u32 = 0x000f;
+const SDF_RS: u32 = 0x0001;
+const CL_RS: u32 = 0x0002;
+
+/// The rigid contact a mesh soft body gets from its `flags` and `clusters`, with the config key
+/// and message of a warning where probesim approximates what Bullet would do.
+struct ContactChoice {
+    mode: RigidContact,
+    field: &'static str,
+    warning: Option<String>,
+}
+
+/// AMBF: `m_cfg.collisions = flags` (Bullet's default `SDF_RS` without it) and, whenever
+/// `clusters` is given, `generateClusters(clusters)`. Bullet's `defaultCollisionHandler` then
+/// switches on `collisions & RVSmask`: `SDF_RS` is node contact, `CL_RS` cluster contact (which
+/// finds nothing without clusters).
+fn rigid_contact_mode(cfg: &SoftBodyConfig) -> ContactChoice {
+    let rvs = cfg.flags.map_or(SDF_RS, |f| f & RVS_MASK);
+    let nodes = |field, warning| ContactChoice { mode: RigidContact::Nodes, field, warning };
+    match (rvs, cfg.clusters) {
+        (CL_RS, Some(0)) => ContactChoice { mode: RigidContact::Clusters, field: "flags", warning: None },
+        (CL_RS, Some(k)) => ContactChoice {
+            mode: RigidContact::Clusters,
+            field: "clusters",
+            warning: Some(format!(
+                "`clusters: {k}` (Bullet's k-means clusters) is simulated as one cluster per face (`clusters: 0`)"
+            )),
+        },
+        (CL_RS, None) => nodes(
+            "flags",
+            Some(
+                "`flags` selects cluster contact (CL_RS) but no `clusters` are generated: Bullet would find no \
+                 rigid contact at all; node contacts are used"
+                    .to_string(),
+            ),
+        ),
+        (SDF_RS, _) => nodes("flags", None),
+        (other, _) => nodes(
+            "flags",
+            Some(format!("rigid-vs-soft collision mode {other:#x} of `flags` is not simulated; node contacts are used")),
+        ),
     }
 }
 

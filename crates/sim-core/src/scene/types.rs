@@ -241,8 +241,9 @@ pub struct SoftBodyConfig {
     /// kLST, kAST, kVST, kDP, kDF, kMT, kCHR, kKHR, kSHR, kAHR, kVCF, kPR, kVC and the iteration
     /// counts.
     pub material: SoftMaterial,
-    /// `clusters`, default 0 (no cluster collision).
-    pub clusters: u32,
+    /// `clusters`, if given: AMBF then calls Bullet's `generateClusters(clusters)` (0: one
+    /// cluster per face).
+    pub clusters: Option<u32>,
     /// `flags` (Bullet collision flags bit set), if given.
     pub flags: Option<u32>,
     /// `bending constraint` distance (Bullet `generateBendingConstraints`), if given.

@@ -120,6 +120,12 @@ pub(crate) fn snapshot_colliders(rigid: &RigidWorld, out: &mut Vec<ColliderSnaps
     }
 }
 
+/// Empties the node and face contacts (a soft body in cluster mode has none).
+pub(crate) fn clear(buffers: &mut ContactBuffers) {
+    buffers.nodes.clear();
+    buffers.faces.clear();
+}
+
 /// Finds node and face contacts of one soft body against every collider.
 pub(crate) fn detect(
     model: &SoftBodyModel,

@@ -1,6 +1,7 @@
 //! Our soft-body solver: Bullet-style position-based mass-spring bodies (and XPBD lattices with
 //! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
 
+pub(crate) mod cluster;
 pub(crate) mod contact;
 pub(crate) mod pose_matching;
 pub(crate) mod solver;
@@ -23,20 +24,23 @@ pub struct SoftState {
     pub(crate) frame_rotation: Rotation,
     /// Pose-matching frame: centre of mass.
     pub(crate) frame_com: Vector,
+    /// Cluster contact joints and scratch (cluster mode only; empty otherwise).
+    pub(crate) clusters: cluster::ClusterState,
 }
 
 impl SoftState {
     pub(crate) fn new(model: &SoftBodyModel) -> Self {
         let n = model.num_nodes();
-        let com =
-            model.desc.nodes.iter().zip(&model.desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / model.total_mass;
+        let start = model.desc.initial_positions.as_ref().unwrap_or(&model.desc.nodes);
+        let com = start.iter().zip(&model.desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / model.total_mass;
         Self {
-            positions: model.desc.nodes.clone(),
+            positions: start.clone(),
             velocities: vec![Vector::ZERO; n],
-            previous: model.desc.nodes.clone(),
+            previous: start.clone(),
             lambdas: vec![0.0; model.links.len()],
             frame_rotation: Rotation::IDENTITY,
             frame_com: com,
+            clusters: cluster::ClusterState::new(model),
         }
     }
 
