@@ -294,3 +294,47 @@ BODY brick:
     // allowed penetration (1e-5 m) and the 1 kHz contact spring's sag g/ω² ≈ 2.5e-7 m: 1e-4 m.
     assert!((z - 0.3).abs() < 1e-4, "brick centre at {z} m");
 }
+
+#[test]
+fn flags_and_clusters_select_the_rigid_contact_as_ambf_does() {
+    // AMBF: `m_cfg.collisions = flags`, and `generateClusters(clusters)` whenever `clusters` is
+    // given; Bullet then uses cluster contact for CL_RS (0x02), node contact for SDF_RS (0x01).
+    // Every thesis soft body sets `clusters: 0, flags: 18` (CL_RS | VF_SS).
+    let case = |name: &str, edit: &dyn Fn(&str) -> String| {
+        let path = object(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let edited = edit(&text);
+        let mut files = vec![parse_adf_str(&edited, &path).unwrap()];
+        validate_launch(&mut files).unwrap();
+        let (model, info) = build_model(&files).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let soft = &model.soft_bodies[0];
+        // Faces at least a tenth as high as long: those the simulator makes clusters of.
+        let stout = soft
+            .desc
+            .triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|i| soft.desc.nodes[i as usize]);
+                let longest = (b - a).length_squared().max((c - b).length_squared()).max((a - c).length_squared());
+                (b - a).cross(c - a).length() / 2.0 >= 0.05 * longest
+            })
+            .count();
+        (soft.num_clusters(), stout, info.warnings)
+    };
+    for name in ["sponge_default.yaml", "sponge_moreV.yaml", "sponge_soft.yaml", "cloth_default.yaml"] {
+        let (clusters, stout, warnings) = case(name, &|t| t.to_string());
+        // One cluster per face, but for sliver faces (Cheese.STL has 108 of its 502).
+        assert!(clusters > 0 && clusters == stout, "{name}: {clusters} clusters for {stout} non-sliver faces");
+        assert!(!warnings.iter().any(|w| w.contains("cluster")), "{name}: {warnings:?}");
+    }
+    let (clusters, _, warnings) = case("sponge_default.yaml", &|t| t.replace("flags: 18", "flags: 17"));
+    assert_eq!(clusters, 0, "SDF_RS | VF_SS is node contact");
+    assert!(!warnings.iter().any(|w| w.contains("flags")), "{warnings:?}");
+    let (clusters, _, warnings) = case("sponge_default.yaml", &|t| t.replace("clusters: 0,", ""));
+    assert_eq!(clusters, 0, "CL_RS without generated clusters falls back to node contact");
+    assert!(warnings.iter().any(|w| w.contains("CL_RS") && w.contains("config.flags")), "{warnings:?}");
+    let (clusters, stout, warnings) = case("sponge_default.yaml", &|t| t.replace("clusters: 0,", "clusters: 8,"));
+    assert_eq!(clusters, stout, "k-means clusters are approximated per face");
+    assert!(warnings.iter().any(|w| w.contains("k-means") && w.contains("config.clusters")), "{warnings:?}");
+}
+

@@ -347,3 +347,4 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
     // second (kDP alone would give e^−2t ≈ 1e-6 after 7 s; the contact jitter is what remains).
     assert!(late_energy < peak * 1e-3, "KE {late_energy} J vs peak {peak} J");
 }
+

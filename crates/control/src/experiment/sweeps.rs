@@ -20,6 +20,7 @@ use super::run::{Controller, Run};
 use super::scene::{Body, SpongeSpec};
 use super::summary::{Comparison, ConditionSummary, summarize};
 use serde::Serialize;
+use sim_core::model::RigidContact;
 
 /// Options of [`stiffness_sweep`] (thesis Test 3.1, Table 4.3).
 #[derive(Debug, Clone, PartialEq)]
@@ -77,11 +78,18 @@ pub struct SurfaceMeshSweepOptions {
     /// Surface grid node counts of the thesis-like sponge, coarse to fine. Default
     /// [`THESIS_COARSE`], [`THESIS_REFINED`].
     pub counts: Vec<[usize; 3]>,
+    /// How the sponge meets the probe and the table. Default Bullet's per-face clusters, as
+    /// `sponge_default.yaml` and `sponge_moreV.yaml` (`flags: 18`, `clusters: 0`).
+    pub rigid_contact: RigidContact,
 }
 
 impl Default for SurfaceMeshSweepOptions {
     fn default() -> Self {
-        Self { sliding: SlidingOptions::default(), counts: vec![THESIS_COARSE, THESIS_REFINED] }
+        Self {
+            sliding: SlidingOptions::default(),
+            counts: vec![THESIS_COARSE, THESIS_REFINED],
+            rigid_contact: RigidContact::Clusters,
+        }
     }
 }
 
@@ -194,7 +202,7 @@ pub fn surface_mesh_sweep(
         .counts
         .iter()
         .map(|&counts| {
-            let spec = SpongeSpec::thesis_surface(counts);
+            let spec = SpongeSpec { rigid_contact: options.rigid_contact, ..SpongeSpec::thesis_surface(counts) };
             ("surface", format!("{}x{}x{}", counts[0], counts[1], counts[2]), spec)
         })
         .collect();

@@ -154,9 +154,10 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     let _ = writeln!(s, "\n## Test 3.1: sponge stiffness, Cartesian sliding at 2 N\n");
     let _ = writeln!(
         s,
-        "On the thesis-like hollow sponge ({THESIS_SWEEP_SPONGE}), settled on the table before each run. \
-         An aborted run is an approach that did not reach 2 N within its 8 cm of travel: a membrane too \
-         soft to carry the probe.\n"
+        "On the thesis-like hollow sponge ({THESIS_SWEEP_SPONGE}), settled alone on the table for 4 s \
+         (it sags 7 cm at kLST 0.7, 18 cm at 0.08, 23 cm at 0.008); each run starts from that shape \
+         with the ball 2 mm above the settled top. An aborted run is an approach that did not reach \
+         2 N within its 8 cm of travel.\n"
     );
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);

@@ -40,13 +40,30 @@ pub(crate) fn triangle_frame(a: Vector, b: Vector, c: Vector) -> Option<Matrix> 
     Some(Matrix::from_cols(e1, n.cross(e1), n))
 }
 
-/// One cluster per triangle of `desc` (none for degenerate triangles, whose inertia has no
-/// inverse: Bullet's would be non-finite).
+/// Smallest area / (longest edge)² of a triangle that gets a cluster: 0.05 is a triangle whose
+/// height is a tenth of its longest edge (an equilateral one has 0.43, the sponge grids' cells
+/// 0.2). A thinner cluster's inverse inertia about its long axis, ∝ 1/(m·width²), makes its
+/// contact impulses spin it: `Cheese.STL`'s internal sliver faces (0.002–0.006, 1–5 mm wide)
+/// sent the sponge to 172 m/s within 60 ms of touching a floor. Bullet would build them; their
+/// nodes keep their other faces' clusters here.
+const MIN_CLUSTER_ASPECT: f64 = 0.05;
+
+fn is_sliver(x: [Vector; 3]) -> bool {
+    let area = (x[1] - x[0]).cross(x[2] - x[0]).length() / 2.0;
+    let longest = (x[1] - x[0]).length_squared().max((x[2] - x[1]).length_squared()).max((x[0] - x[2]).length_squared());
+    area < MIN_CLUSTER_ASPECT * longest
+}
+
+/// One cluster per triangle of `desc`, except degenerate and sliver triangles (see
+/// [`MIN_CLUSTER_ASPECT`]).
 pub(crate) fn face_clusters(desc: &SoftBodyDesc) -> Vec<ClusterModel> {
     let mut clusters = Vec::with_capacity(desc.triangles.len());
     for tri in &desc.triangles {
         let x = tri.map(|i| desc.nodes[i as usize]);
         let Some(rest_frame) = triangle_frame(x[0], x[1], x[2]) else { continue };
+        if is_sliver(x) {
+            continue;
+        }
         let masses = tri.map(|i| {
             let m = desc.masses[i as usize];
             if m > 0.0 { m } else { PINNED_NODE_MASS }
@@ -104,9 +121,11 @@ mod tests {
     }
 
     #[test]
-    fn collinear_triangles_get_no_cluster() {
-        let nodes = vec![Vector::ZERO, Vector::X, Vector::X * 2.0, Vector::Y];
-        let desc = SoftBodyDesc::from_mesh("t", nodes, vec![[0, 1, 2], [0, 1, 3]], 1.0);
+    fn collinear_and_sliver_triangles_get_no_cluster() {
+        // [0, 1, 2] is collinear, [0, 1, 4] has aspect 0.045 (height 0.09 on a unit edge), just
+        // under the limit, [0, 1, 3] is a right triangle (0.25).
+        let nodes = vec![Vector::ZERO, Vector::X, Vector::X * 2.0, Vector::Y, Vector::new(0.5, 0.09, 0.0)];
+        let desc = SoftBodyDesc::from_mesh("t", nodes, vec![[0, 1, 2], [0, 1, 3], [0, 1, 4]], 1.0);
         let clusters = face_clusters(&desc);
         assert_eq!(clusters.len(), 1);
         assert_eq!(clusters[0].nodes, [0, 1, 3]);
