@@ -7,7 +7,7 @@
 use control::experiment::sponge_mesh::box_surface;
 use control::experiment::{THESIS_COARSE, THESIS_REFINED, THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE};
 use sim_core::math::Vector;
-use sim_core::model::{ColliderDesc, ModelBuilder, RigidBodyDesc, SoftBodyDesc, SoftBodyId, SoftMaterial};
+use sim_core::model::{ColliderDesc, ModelBuilder, RigidBodyDesc, RigidContact, SoftBodyDesc, SoftBodyId, SoftMaterial};
 use sim_core::scene::{SceneBuild, parse_launch};
 use sim_core::scenes::PROBE_RADIUS;
 use sim_core::{Model, State, step};
@@ -57,7 +57,9 @@ fn build(source: &Source, extra: impl FnOnce(&mut ModelBuilder, &[Vector])) -> (
             let mut b = ModelBuilder::new();
             b.add_soft_body(
                 SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, THESIS_SPONGE_MASS)
-                    .material(SoftMaterial::thesis_sponge()),
+                    .material(SoftMaterial::thesis_sponge())
+                    // As the files' `flags: 18`, `clusters: 0`.
+                    .rigid_contact(RigidContact::Clusters),
             );
             extra(&mut b, &nodes);
             (b.build().expect("press scene builds"), nodes)

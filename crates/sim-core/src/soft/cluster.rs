@@ -16,9 +16,10 @@
 //!
 //! Where Bullet runs GJK/EPA between the cluster's hull and the collider, the triangle's exact
 //! closest point to a sphere, or the deepest of its corners inside other shapes, is used. The
-//! rigid body enters the joint as a point mass (its inverse mass, no rotational term), as it
-//! does in the node contacts; the joint's impulse goes to rapier as a force at the contact, in
-//! the same step, and is the ground-truth contact force.
+//! rigid body enters the joint as a point mass (no rotational term), as it does in the node
+//! contacts, with the mass of the bodies welded to it (a probe tip and its insertion link); the
+//! joint's impulse goes to rapier as a force at the contact, in the same step, and is the
+//! ground-truth contact force.
 
 use super::SoftState;
 use super::contact::{ColliderSnapshot, closest_on_triangle};
@@ -295,7 +296,7 @@ pub(crate) fn detect(
             let rvac = vrel.dot(normal);
             let fv = vrel - normal * rvac;
             let k_inv = inverse_mass_matrix(c.inv_mass, frame.inv_inertia, ra)
-                + Matrix::from_diagonal(Vector::splat(snap.inv_mass));
+                + Matrix::from_diagonal(Vector::splat(snap.welded_inv_mass));
             let impulse_matrix = k_inv.inverse();
             // CJoint::Prepare: the penetration becomes a velocity erp·depth/dt, of which the
             // split share is one impulse and the rest is spread over the iterations.
@@ -349,7 +350,7 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, colliders: &[C
             f.linvel += dl;
             f.angvel += da;
             f.v_count += 1;
-            rigid_dv[j.collider as usize] += impulse * snap.inv_mass;
+            rigid_dv[j.collider as usize] += impulse * snap.welded_inv_mass;
             j.impulse += impulse;
         }
     }

@@ -23,6 +23,11 @@ pub(crate) struct ColliderSnapshot {
     pub dynamic: bool,
     /// Inverse mass of the collider's body in the soft solve (0 for static and kinematic).
     pub inv_mass: f64,
+    /// Inverse mass of the body together with the dynamic bodies welded to it by fixed joints
+    /// (0 if one of them is static or kinematic): what the cluster joints push. A probe tip
+    /// welded to its insertion link moves with the link, and the thesis's 1 g tip alone would
+    /// make the cluster contact a 100 N/m spring the ball sinks through.
+    pub welded_inv_mass: f64,
     /// Translation the body makes in reaction to soft contacts during this soft solve (m).
     pub reaction_disp: Vector,
     /// Sphere colliders get an exact (non-linearised) constraint and face contacts.
@@ -114,6 +119,7 @@ pub(crate) fn snapshot_colliders(rigid: &RigidWorld, out: &mut Vec<ColliderSnaps
             friction: *friction,
             dynamic: *dynamic,
             inv_mass: if *dynamic && rb.mass() > 0.0 { 1.0 / rb.mass() } else { 0.0 },
+            welded_inv_mass: if *dynamic { welded_inv_mass(rigid, rigid.bodies[body.0]) } else { 0.0 },
             reaction_disp: Vector::ZERO,
             sphere_radius: c.shape().as_ball().map(|b| b.radius),
         });
@@ -124,6 +130,25 @@ pub(crate) fn snapshot_colliders(rigid: &RigidWorld, out: &mut Vec<ColliderSnaps
 pub(crate) fn clear(buffers: &mut ContactBuffers) {
     buffers.nodes.clear();
     buffers.faces.clear();
+}
+
+/// 1 / (mass of `handle`'s body and of the bodies joined to it by fixed joints); 0 when one of
+/// them is not dynamic or the total mass is 0. Direct welds only (a tip on its link).
+fn welded_inv_mass(rigid: &RigidWorld, handle: rapier3d_f64::prelude::RigidBodyHandle) -> f64 {
+    use rapier3d_f64::prelude::JointAxesMask;
+    let world = &rigid.world;
+    let mut mass = world.bodies[handle].mass();
+    for (a, b, _, joint) in world.impulse_joints.attached_joints(handle) {
+        if joint.data.locked_axes != JointAxesMask::LOCKED_FIXED_AXES {
+            continue;
+        }
+        let other = &world.bodies[if a == handle { b } else { a }];
+        if !other.is_dynamic() {
+            return 0.0;
+        }
+        mass += other.mass();
+    }
+    if mass > 0.0 { 1.0 / mass } else { 0.0 }
 }
 
 /// Finds node and face contacts of one soft body against every collider.
