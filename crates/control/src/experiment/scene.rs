@@ -124,14 +124,16 @@ impl Default for SpongeSpec {
 
 impl SpongeSpec {
     /// The thesis-like hollow sponge ([`SpongeShape::ThesisSurface`]) with `counts` grid nodes,
-    /// the thesis sponge's material and its cluster contact (`sponge_default.yaml`: `flags: 18`
-    /// is Bullet's CL_RS, `clusters: 0` one cluster per face).
+    /// the thesis sponge's material and node contact. `sponge_default.yaml` asks for Bullet's
+    /// cluster contact (`flags: 18`, `clusters: 0`), available as [`RigidContact::Clusters`];
+    /// it reproduces the thesis's stiffness trends but its one-step impulses reach 10–40 N on
+    /// the softer conditions, beyond the 6 N safety limit (see the Test 3 notes).
     pub fn thesis_surface(counts: [usize; 3]) -> Self {
         Self {
             counts,
             material: SoftMaterial::thesis_sponge(),
             shape: SpongeShape::ThesisSurface,
-            rigid_contact: RigidContact::Clusters,
+            rigid_contact: RigidContact::Nodes,
         }
     }
 

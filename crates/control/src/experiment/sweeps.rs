@@ -78,8 +78,9 @@ pub struct SurfaceMeshSweepOptions {
     /// Surface grid node counts of the thesis-like sponge, coarse to fine. Default
     /// [`THESIS_COARSE`], [`THESIS_REFINED`].
     pub counts: Vec<[usize; 3]>,
-    /// How the sponge meets the probe and the table. Default Bullet's per-face clusters, as
-    /// `sponge_default.yaml` and `sponge_moreV.yaml` (`flags: 18`, `clusters: 0`).
+    /// How the sponge meets the probe and the table. Default node contact, as
+    /// [`SpongeSpec::thesis_surface`]; [`RigidContact::Clusters`] is the thesis files' Bullet
+    /// cluster contact (`flags: 18`, `clusters: 0`).
     pub rigid_contact: RigidContact,
 }
 
@@ -88,7 +89,7 @@ impl Default for SurfaceMeshSweepOptions {
         Self {
             sliding: SlidingOptions::default(),
             counts: vec![THESIS_COARSE, THESIS_REFINED],
-            rigid_contact: RigidContact::Clusters,
+            rigid_contact: RigidContact::Nodes,
         }
     }
 }

@@ -44,9 +44,8 @@ pub const THESIS_MESH: &str = "refined mesh: |F − F*| < 0.25 N, no Z jumps exc
 
 /// The sponge of Test 3.1 and the coarse mesh of Test 3.2, in words.
 pub const THESIS_SWEEP_SPONGE: &str = "closed surface of a 1.228 × 1.228 × 0.426 m box, 10 kg, \
-     9 × 9 × 5 surface grid like `Cheese.STL`, kLST 0.7, kDP 0.001, kDF 10, kMT 0.0001 and \
-     Bullet's per-face cluster contact (`flags: 18`, `clusters: 0`) as `sponge_default.yaml`; each \
-     condition changes one of kLST, kMT";
+     9 × 9 × 5 surface grid like `Cheese.STL`, kLST 0.7, kDP 0.001, kDF 10, kMT 0.0001 as \
+     `sponge_default.yaml`, node contact; each condition changes one of kLST, kMT";
 
 /// What the thesis's two sponge files are when loaded (our ADF loader, vertices welded).
 pub const THESIS_MESH_FILES: &str = "The thesis's files, loaded by our ADF loader: the coarse \
