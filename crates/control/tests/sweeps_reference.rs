@@ -7,7 +7,9 @@
 use control::experiment::sponge_mesh::box_surface;
 use control::experiment::{THESIS_COARSE, THESIS_REFINED, THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE};
 use sim_core::math::Vector;
-use sim_core::model::{ColliderDesc, ModelBuilder, RigidBodyDesc, RigidContact, SoftBodyDesc, SoftBodyId, SoftMaterial};
+use sim_core::model::{
+    ColliderDesc, ModelBuilder, RigidBodyDesc, RigidContact, SoftBodyDesc, SoftBodyId, SoftMaterial,
+};
 use sim_core::scene::{SceneBuild, parse_launch};
 use sim_core::scenes::PROBE_RADIUS;
 use sim_core::{Model, State, step};

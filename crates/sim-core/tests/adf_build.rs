@@ -337,4 +337,3 @@ fn flags_and_clusters_select_the_rigid_contact_as_ambf_does() {
     assert_eq!(clusters, stout, "k-means clusters are approximated per face");
     assert!(warnings.iter().any(|w| w.contains("k-means") && w.contains("config.clusters")), "{warnings:?}");
 }
-

@@ -1,8 +1,8 @@
 //! Soft-body physics checked against analytic answers (uniaxial compression, Hertz contact),
 //! plus stability, pinning and determinism.
 
-use sim_core::prelude::*;
 use sim_core::model::RigidContact;
+use sim_core::prelude::*;
 
 fn no_gravity(b: &mut ModelBuilder) {
     b.solver_mut().gravity = Vector::ZERO;
@@ -289,7 +289,9 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
     // pressed near its middle by a 7.5 mm ball pushed down with 2 N.
     let mut b = ModelBuilder::new();
     b.add_body(
-        RigidBodyDesc::fixed("table").translation(Vector::new(0.0, 0.0, -0.01)).collider(ColliderDesc::cuboid(0.7, 0.7, 0.01)),
+        RigidBodyDesc::fixed("table")
+            .translation(Vector::new(0.0, 0.0, -0.01))
+            .collider(ColliderDesc::cuboid(0.7, 0.7, 0.01)),
     );
     let size = Vector::new(1.228, 1.228, 0.426);
     let (nodes, triangles, top) = box_surface(Vector::new(-0.614, -0.614, 0.0), size, [9, 9, 5]);
@@ -316,8 +318,12 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
         let report = step(&model, &mut s).unwrap();
         assert_eq!(report.node_contacts + report.face_contacts, 0, "cluster mode made node contacts");
         let x = &s.soft_body(sponge).positions;
-        let moved: f64 =
-            x.iter().zip(&previous).zip(&sm.desc.masses).map(|((a, b), m)| 0.5 * m * ((*a - *b) / dt).length_squared()).sum();
+        let moved: f64 = x
+            .iter()
+            .zip(&previous)
+            .zip(&sm.desc.masses)
+            .map(|((a, b), m)| 0.5 * m * ((*a - *b) / dt).length_squared())
+            .sum();
         let energy = moved + s.body_kinetic_energy(probe);
         previous.copy_from_slice(x);
         let tip = s.body_pose(probe).translation;
@@ -348,3 +354,27 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
     assert!(late_energy < peak * 1e-3, "KE {late_energy} J vs peak {peak} J");
 }
 
+#[test]
+fn cluster_contact_is_deterministic() {
+    let run = || {
+        let mut b = ModelBuilder::new();
+        b.add_body(
+            RigidBodyDesc::fixed("table").translation(Vector::new(0.0, 0.0, -0.01)).collider(ColliderDesc::cuboid(0.4, 0.4, 0.01)),
+        );
+        let (nodes, triangles, _) = box_surface(Vector::new(-0.3, -0.3, 0.0), Vector::new(0.6, 0.6, 0.2), [7, 7, 4]);
+        b.add_soft_body(
+            SoftBodyDesc::from_mesh("sponge", nodes, triangles, 2.0)
+                .material(SoftMaterial::thesis_sponge())
+                .rigid_contact(RigidContact::Clusters),
+        );
+        let probe = probe_on_slider(&mut b, Vector::new(0.013, -0.02, 0.21), 0.01);
+        let model = b.build().unwrap();
+        let mut s = State::new(&model);
+        s.set_external_force(probe, Vector::new(0.0, 0.0, -1.0));
+        step_n(&model, &mut s, 1000).unwrap();
+        // The probe must have touched, or the comparison would not cover the cluster joints.
+        assert!(s.contact_force(probe).z > 0.5, "probe force {}", s.contact_force(probe).z);
+        s.hash()
+    };
+    assert_eq!(run(), run());
+}

@@ -486,24 +486,3 @@ fn initial_joints(body: Body, setup: &ArmSetup, drop: f64) -> Result<[f64; 3], E
         }
     }
 }
-
-#[cfg(test)]
-mod scratch_diag {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn diag_settled_drop() {
-        for contact in [RigidContact::Nodes, RigidContact::Clusters] {
-            for counts in [[9, 9, 5], [17, 17, 9]] {
-                for k in [0.008, 0.08, 0.7, 0.8] {
-                    let mut s = SpongeSpec::thesis_surface(counts);
-                    s.rigid_contact = contact;
-                    s.material.k_lst = k;
-                    let d2 = settle_surface_sponge(&s, Vector::new(0.0, 0.0, 0.0), 2.0).unwrap().drop;
-                    let d4 = settle_surface_sponge(&s, Vector::new(0.0, 0.0, 0.0), 4.0).unwrap().drop;
-                    println!("{contact:?} counts {counts:?} kLST {k}: drop at 2 s {d2:.4}, 4 s {d4:.4} m");
-                }
-            }
-        }
-    }
-}

@@ -225,12 +225,11 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     } else {
         experiment::mesh_sweep(&mesh_options, progress)?
     };
-    let surface_mesh_options =
-        SurfaceMeshSweepOptions {
-            sliding: sliding_options.clone(),
-            counts: options.surface_mesh_counts.clone(),
-            ..SurfaceMeshSweepOptions::default()
-        };
+    let surface_mesh_options = SurfaceMeshSweepOptions {
+        sliding: sliding_options.clone(),
+        counts: options.surface_mesh_counts.clone(),
+        ..SurfaceMeshSweepOptions::default()
+    };
     let surface_mesh = experiment::surface_mesh_sweep(&surface_mesh_options, progress)?;
     let extra = SlidingOptions { runs: options.extra_runs, ..sliding_options.clone() };
     let preview_sliding = experiment::sliding(&Body::ALL, &[Controller::Preview], &extra, progress)?;

@@ -50,7 +50,8 @@ const MIN_CLUSTER_ASPECT: f64 = 0.05;
 
 fn is_sliver(x: [Vector; 3]) -> bool {
     let area = (x[1] - x[0]).cross(x[2] - x[0]).length() / 2.0;
-    let longest = (x[1] - x[0]).length_squared().max((x[2] - x[1]).length_squared()).max((x[0] - x[2]).length_squared());
+    let longest =
+        (x[1] - x[0]).length_squared().max((x[2] - x[1]).length_squared()).max((x[0] - x[2]).length_squared());
     area < MIN_CLUSTER_ASPECT * longest
 }
 

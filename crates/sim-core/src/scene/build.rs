@@ -282,8 +282,7 @@ impl SceneBuild {
         if let Some(message) = contact.warning {
             self.warn(&soft.location, &format!("{config_path}.{}", contact.field), message);
         }
-        let mut desc =
-            SoftBodyDesc::from_mesh(name, placed.vertices, triangles, soft.mass).rigid_contact(contact.mode);
+        let mut desc = SoftBodyDesc::from_mesh(name, placed.vertices, triangles, soft.mass).rigid_contact(contact.mode);
         match cfg.bending_constraint {
             Some(d) if d >= 2 => {
                 if d > 2 {
@@ -736,7 +735,9 @@ fn rigid_contact_mode(cfg: &SoftBodyConfig) -> ContactChoice {
         (SDF_RS, _) => nodes("flags", None),
         (other, _) => nodes(
             "flags",
-            Some(format!("rigid-vs-soft collision mode {other:#x} of `flags` is not simulated; node contacts are used")),
+            Some(format!(
+                "rigid-vs-soft collision mode {other:#x} of `flags` is not simulated; node contacts are used"
+            )),
         ),
     }
 }

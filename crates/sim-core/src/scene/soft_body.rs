@@ -66,16 +66,8 @@ const CONFIG_KNOWN: &[&str] = &[
 ];
 
 /// Bullet parameters AMBF passes through that our solver has no counterpart for (aerodynamics,
-/// cluster-collision tuning, time scale).
-const CONFIG_IGNORED: &[&str] = &[
-    "kDG",
-    "kLF",
-    "kSSHR_CL",
-    "kSS_SPLT_CL",
-    "maxvolume",
-    "timescale",
-    "collisions",
-];
+/// soft-vs-soft cluster tuning, time scale).
+const CONFIG_IGNORED: &[&str] = &["kDG", "kLF", "kSSHR_CL", "kSS_SPLT_CL", "maxvolume", "timescale", "collisions"];
 
 /// Parses the soft-body block `entry`.
 pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) -> Result<SoftBodyDesc, SceneError> {

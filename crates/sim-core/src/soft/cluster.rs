@@ -147,12 +147,17 @@ fn update_frame(c: &ClusterModel, x: &[Vector], v: &[Vector]) -> ClusterFrame {
 
 /// Bullet's `MassMatrix`: the inverse-mass matrix of a body at offset r, m⁻¹·1 − [r]ₓ I⁻¹ [r]ₓ.
 fn inverse_mass_matrix(inv_mass: f64, inv_inertia: Matrix, r: Vector) -> Matrix {
-    let cross = Matrix::from_cols(Vector::new(0.0, r.z, -r.y), Vector::new(-r.z, 0.0, r.x), Vector::new(r.y, -r.x, 0.0));
+    let cross =
+        Matrix::from_cols(Vector::new(0.0, r.z, -r.y), Vector::new(-r.z, 0.0, r.x), Vector::new(r.y, -r.x, 0.0));
     Matrix::from_diagonal(Vector::splat(inv_mass)) - cross * inv_inertia * cross
 }
 
 /// Closest point, outward normal and signed distance of `x` to a non-sphere collider.
-fn surface_point(snap: &ColliderSnapshot, shape: &dyn rapier3d_f64::parry::shape::Shape, x: Vector) -> Option<(Vector, Vector, f64)> {
+fn surface_point(
+    snap: &ColliderSnapshot,
+    shape: &dyn rapier3d_f64::parry::shape::Shape,
+    x: Vector,
+) -> Option<(Vector, Vector, f64)> {
     if let Some(cuboid) = shape.as_cuboid() {
         let local = snap.pose.inverse_transform_point(x);
         let h = cuboid.half_extents;
