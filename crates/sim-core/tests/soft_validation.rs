@@ -359,7 +359,9 @@ fn cluster_contact_is_deterministic() {
     let run = || {
         let mut b = ModelBuilder::new();
         b.add_body(
-            RigidBodyDesc::fixed("table").translation(Vector::new(0.0, 0.0, -0.01)).collider(ColliderDesc::cuboid(0.4, 0.4, 0.01)),
+            RigidBodyDesc::fixed("table")
+                .translation(Vector::new(0.0, 0.0, -0.01))
+                .collider(ColliderDesc::cuboid(0.4, 0.4, 0.01)),
         );
         let (nodes, triangles, _) = box_surface(Vector::new(-0.3, -0.3, 0.0), Vector::new(0.6, 0.6, 0.2), [7, 7, 4]);
         b.add_soft_body(

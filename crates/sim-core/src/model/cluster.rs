@@ -118,7 +118,8 @@ mod tests {
             // Exact arithmetic up to round-off of a 3 × 3 inverse (condition number 2).
             assert!((inertia.col(axis)[axis] - want).abs() < 1e-12, "axis {axis}: {inertia}");
         }
-        assert!((c.inv_mass - 1.0 / (3.0 * m)).abs() < 1e-9);
+        // One division of a sum of three equal masses: exact to round-off (1e-15 relative).
+        assert!((c.inv_mass - 1.0 / (3.0 * m)).abs() < 1e-12);
     }
 
     #[test]
