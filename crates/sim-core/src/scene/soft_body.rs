@@ -54,6 +54,10 @@ const CONFIG_KNOWN: &[&str] = &[
     "viterations",
     "diterations",
     "citerations",
+    "kSRHR_CL",
+    "kSKHR_CL",
+    "kSR_SPLT_CL",
+    "kSK_SPLT_CL",
     "clusters",
     "flags",
     "bending constraint",
@@ -62,20 +66,8 @@ const CONFIG_KNOWN: &[&str] = &[
 ];
 
 /// Bullet parameters AMBF passes through that our solver has no counterpart for (aerodynamics,
-/// cluster-collision tuning, time scale).
-const CONFIG_IGNORED: &[&str] = &[
-    "kDG",
-    "kLF",
-    "kSRHR_CL",
-    "kSKHR_CL",
-    "kSSHR_CL",
-    "kSR_SPLT_CL",
-    "kSK_SPLT_CL",
-    "kSS_SPLT_CL",
-    "maxvolume",
-    "timescale",
-    "collisions",
-];
+/// soft-vs-soft cluster tuning, time scale).
+const CONFIG_IGNORED: &[&str] = &["kDG", "kLF", "kSSHR_CL", "kSS_SPLT_CL", "maxvolume", "timescale", "collisions"];
 
 /// Parses the soft-body block `entry`.
 pub(crate) fn parse_soft_body(r: &mut Reader, ctx: &FileContext, entry: &Entry) -> Result<SoftBodyDesc, SceneError> {
@@ -181,10 +173,14 @@ fn read_config(r: &mut Reader, cm: &MapRef<'_>) -> Result<SoftBodyConfig, SceneE
         viterations: r.opt(cm, "viterations", count)?.unwrap_or(d.viterations),
         diterations: r.opt(cm, "diterations", count)?.unwrap_or(d.diterations),
         citerations: r.opt(cm, "citerations", count)?.unwrap_or(d.citerations),
+        k_srhr_cl: r.opt(cm, "kSRHR_CL", unit)?.unwrap_or(d.k_srhr_cl),
+        k_skhr_cl: r.opt(cm, "kSKHR_CL", unit)?.unwrap_or(d.k_skhr_cl),
+        k_sr_splt_cl: r.opt(cm, "kSR_SPLT_CL", unit)?.unwrap_or(d.k_sr_splt_cl),
+        k_sk_splt_cl: r.opt(cm, "kSK_SPLT_CL", unit)?.unwrap_or(d.k_sk_splt_cl),
     };
     Ok(SoftBodyConfig {
         material,
-        clusters: r.opt(cm, "clusters", count)?.unwrap_or(0),
+        clusters: r.opt(cm, "clusters", count)?,
         flags: r.opt(cm, "flags", count)?,
         bending_constraint: r.opt(cm, "bending constraint", count)?,
         fixed_nodes,
