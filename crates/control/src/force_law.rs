@@ -31,6 +31,12 @@ pub trait ForceLaw {
     fn command(&mut self, input: &ForceLawInput) -> f64;
     /// Forgets internal state (integral, estimates).
     fn reset(&mut self);
+    /// Takes over a coordinate that another controller left commanded at `commanded` while
+    /// it reads `read`, so that the first command continues it instead of jumping. The
+    /// default keeps the law's state as it is.
+    fn hand_over(&mut self, _read: f64, _commanded: f64) -> Result<(), PidError> {
+        Ok(())
+    }
 }
 
 /// The bodies of the thesis experiments (Appendix G).
@@ -100,6 +106,14 @@ impl ForceLaw for HybridForceLaw {
     fn reset(&mut self) {
         self.pi.reset();
     }
+
+    /// Presets the integral to `direction·(commanded − read)`: with zero error the first
+    /// command is then `commanded` itself. On a compliant position servo the gap between
+    /// them is the servo's deflection, F/K, which carries the whole contact force; the law
+    /// started from a zero integral commands `read` and so drops the force at its first tick.
+    fn hand_over(&mut self, read: f64, commanded: f64) -> Result<(), PidError> {
+        self.pi.preset_integral(self.press_direction * (commanded - read))
+    }
 }
 
 #[cfg(test)]
@@ -118,6 +132,21 @@ mod tests {
         assert!((z1 - (0.10 + kp * 1.0 + ki * 1.0)).abs() < 1e-15);
         let z2 = law.command(&input(2.0, 2.5, 0.11));
         assert!((z2 - (0.11 + kp * -0.5 + ki * 0.5)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hand_over_continues_the_previous_command() {
+        let mut law = HybridForceLaw::thesis(ThesisBody::Cloth, -1.0).unwrap();
+        // Base z points away from the body (press direction −1): the servo holds the force
+        // with the command 1 cm below the read tip.
+        law.hand_over(-0.18, -0.19).unwrap();
+        let z = law.command(&input(2.0, 2.0, -0.18));
+        assert!((z - -0.19).abs() < 1e-15, "first command {z}");
+        // The error still acts on top of the handed-over integral: 1 N more force wanted
+        // moves the command kp + ki = 1.8 mm further down.
+        let z = law.command(&input(2.0, 1.0, -0.18));
+        assert!((z - (-0.19 - 1.8e-3)).abs() < 1e-12, "second command {z}");
+        assert!(law.hand_over(0.0, f64::NAN).is_err());
     }
 
     #[test]

@@ -150,6 +150,15 @@ impl Pid {
         self.integral
     }
 
+    /// Sets the integral term (output units), e.g. so that the first output continues the
+    /// command of whatever drove the plant before this controller took over (bumpless
+    /// transfer). It is clamped to the integral limits; a non-finite value is rejected.
+    pub fn preset_integral(&mut self, value: f64) -> Result<(), PidError> {
+        finite("integral", value)?;
+        self.integral = clamp_opt(value, self.config.integral_limits);
+        Ok(())
+    }
+
     /// Replaces the gains; the integral term is kept (bumpless transfer).
     pub fn set_gains(&mut self, gains: PidGains) -> Result<(), PidError> {
         validate_gains(&gains)?;
@@ -368,5 +377,18 @@ mod tests {
         pid.reset();
         assert_eq!(pid.integral(), 0.0);
         assert_eq!(pid.update(0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn preset_integral_sets_the_next_output_and_respects_limits() {
+        let mut config = PidConfig::new(PidGains::pi(2.0, 0.5), IntegralForm::PerTick, 0.01);
+        config.integral_limits = Some((-1.0, 1.0));
+        let mut pid = Pid::new(config).unwrap();
+        pid.preset_integral(0.3).unwrap();
+        // Zero error: the output is the preset integral alone.
+        assert_eq!(pid.update(1.0, 1.0), 0.3);
+        pid.preset_integral(5.0).unwrap();
+        assert_eq!(pid.integral(), 1.0);
+        assert!(pid.preset_integral(f64::INFINITY).is_err());
     }
 }

@@ -30,6 +30,34 @@ fn cartesian_control_on_the_cylinder_tracks_2n_better_than_the_thesis() {
     assert!(!run.safety.penetrated);
 }
 
+/// Issue 5's target for the Cartesian control on the cloth: half the thesis's 0.106 N (N).
+const HALF_THESIS_CARTESIAN_CLOTH_MEAN_ABS_ERROR: f64 = 0.053;
+
+#[test]
+fn cartesian_control_on_the_cloth_starts_smoothly_and_slides_within_half_the_thesis_error() {
+    // Full thesis timing, thesis path (run 0); the run is deterministic, so the bound is the
+    // issue's target itself, not a statistical tolerance.
+    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let run = run_variation(Body::Cloth, Controller::ThesisCartesian, 0, &options).unwrap();
+    assert_eq!(run.aborted, None);
+    let m = run.metrics.expect("the approach reached 2 N");
+    let start = run.approach_reached_s.unwrap();
+    let first_second = run.rows.iter().filter(|r| r.t >= start && r.t < start + 1.0);
+    let start_peak = first_second.map(|r| (r.f_read - r.f_target).abs()).fold(0.0, f64::max);
+    eprintln!("cartesian cloth: {m:?}, first-second peak {start_peak:.3} N, safety {:?}", run.safety);
+    assert!(
+        m.mean_abs_error <= HALF_THESIS_CARTESIAN_CLOTH_MEAN_ABS_ERROR,
+        "mean |e| {} N is above half the thesis's error",
+        m.mean_abs_error
+    );
+    // The handover from the approach (within its 0.1 N band) to the PI must not drop the force
+    // the servo deflection carries, nor start the path 1.6 cm away from where the approach
+    // stopped on the sagging cloth: either gave a 1.3 N dip and 2 s of ringing. 0.5 N is the
+    // tracking error the thesis's Fig. 5.3 shows on the cloth away from its start.
+    assert!(start_peak < 0.5, "the force jumped by {start_peak} N when the PI took over");
+    assert!(!run.safety.penetrated && !run.safety.force_limit_exceeded);
+}
+
 #[test]
 fn approach_reaches_2n_then_the_lower_targets() {
     let options = ApproachOptions { hold_s: 1.0, ..ApproachOptions::default() };

@@ -557,6 +557,16 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         }
     };
     run.approach_reached_s = Some(reached);
+    // Thesis Fig. 5.2: "Section 1 corresponds to the starting point where the target force of
+    // 2N is reached": the movement starts where the approach reached 2 N. The approach runs
+    // down the shaft aimed at the first waypoint on the undeformed surface, so on a body that
+    // gives way it stops past it (the cloth sags ~2 cm: 1.6 cm sideways of the waypoint), and
+    // a path starting at the waypoint itself would yank the ball sideways in one tick.
+    let mut waypoints = waypoints;
+    if let Some(w) = &mut waypoints {
+        let tip = lp.read_tip();
+        w[0] = [tip[0], tip[1]];
+    }
     let path = match &waypoints {
         Some(w) => Some(
             LinearSegments::uniform(w.clone(), duration / (w.len() - 1) as f64).map_err(ExperimentError::control)?,
@@ -584,6 +594,19 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     // (13 N contact spikes on the rigid cylinder).
     let contact = lp.read_tip();
     let contact_z = contact[2];
+    // The approach leaves the compliant insertion deflected by F/K (1 cm at 2 N) past the read
+    // tip; the thesis's law `read + PI(e)` starting from a zero integral would command the
+    // read coordinate and drop the force towards zero at its first tick (1.5 N dips, then up
+    // to 2 s of ringing on the cloth). On AMBF's stiff insertion (2316 N/m, the thesis's
+    // PSM yaml) that deflection was 0.86 mm, so the thesis's handover was nearly continuous:
+    // the integral starts holding the deflection the approach left.
+    if let Law::Plain(law) = &mut law {
+        let (read, commanded) = match job.controller {
+            Controller::ThesisJoint => (lp.read_joints()[2], commanded[2]),
+            _ => (contact_z, start_tip[2]),
+        };
+        law.hand_over(read, commanded).map_err(ExperimentError::control)?;
+    }
     // Thesis Test 1 (§4.3.1.1, Fig. 4.19): q1 and q2 step by a fixed δq1, δq2 every tick along
     // each movement, i.e. they interpolate linearly in joint space between the waypoints' joint
     // values (here the IK of each waypoint at the contact height); the tip's path between the
@@ -698,11 +721,7 @@ fn tracking_command(
             // at its read height, as in the approach: a vertical offset would make the stiff
             // outer joints swing the shaft and shove the ball sideways (a 5 mm lateral step in
             // one tick gave 17 N contact spikes on the cylinder). Its z part is still `u`.
-            let tip = [xy[0], xy[1], reading.tip[2]];
-            let norm = (tip[0] * tip[0] + tip[1] * tip[1] + tip[2] * tip[2]).sqrt();
-            let shaft = tip.map(|c| c / norm);
-            let along = (reading.tip[2] - z) / shaft[2].abs().max(0.1);
-            let p = [tip[0] + shaft[0] * along, tip[1] + shaft[1] * along, tip[2] + shaft[2] * along];
+            let p = along_shaft(xy, reading.tip[2], z);
             return Ok((lp.ik(p)?, p));
         }
         Law::Plain(law) => law.as_mut(),
@@ -738,6 +757,16 @@ fn tracking_command(
             Ok((lp.ik(p)?, p))
         }
     }
+}
+
+/// The point of height `z` on the shaft line (through the RCM, the base origin) that passes
+/// through the tip's desired position `xy` at its read height `z_read`.
+fn along_shaft(xy: [f64; 2], z_read: f64, z: f64) -> [f64; 3] {
+    let tip = [xy[0], xy[1], z_read];
+    let norm = (tip[0] * tip[0] + tip[1] * tip[1] + tip[2] * tip[2]).sqrt();
+    let shaft = tip.map(|c| c / norm);
+    let along = (z_read - z) / shaft[2].abs().max(0.1);
+    [tip[0] + shaft[0] * along, tip[1] + shaft[1] * along, tip[2] + shaft[2] * along]
 }
 
 fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, f64)>) -> Result<Run, ExperimentError> {

@@ -30,7 +30,7 @@ pub enum Body {
     Cylinder,
     /// 25 × 25 × 5 cm sponge, a 9 × 9 × 5 lattice with the thesis sponge's material, on a table.
     Sponge,
-    /// 30 × 30 cm cloth of 30 × 30 nodes pinned at its four corners.
+    /// 24 × 24 cm cloth of 24 × 24 nodes pinned at its four corners, the thesis cloth's kDP.
     Cloth,
 }
 
@@ -79,6 +79,13 @@ const CLOTH_Z: f64 = 0.1;
 const CLOTH_SIZE: f64 = 0.24;
 const CLOTH_NODES: usize = 24;
 const CLOTH_ITERATIONS: u32 = 8;
+/// The thesis cloth's kDP (`cloth_default.yaml`): 80 % of each node's velocity is removed per
+/// step. At kDP 0.01 the membrane under the ball stayed nearly undamped and rang at the
+/// force loop's ~2.5 Hz mode whenever the ball crossed its 1 cm node rows at 1.3–2.1 cm/s
+/// (node passing 1.3–2 Hz). Cartesian sliding, PI with the bumpless handover: mean |F − F*|
+/// 0.053 N at kDP 0.01 (10 runs), 0.037 N at kDP 0.8 (4 runs).
+/// Damping removes no static stiffness: the cloth carries the same 2 N at the same sag.
+const CLOTH_DAMPING: f64 = 0.8;
 const CYLINDER_RADIUS: f64 = 0.12;
 const CYLINDER_HALF_HEIGHT: f64 = 0.02;
 
@@ -349,7 +356,7 @@ pub fn build_scene_with(
             )
             .material(SoftMaterial {
                 k_lst: 1.0,
-                k_dp: 0.01,
+                k_dp: CLOTH_DAMPING,
                 piterations: CLOTH_ITERATIONS,
                 ..SoftMaterial::default()
             });
