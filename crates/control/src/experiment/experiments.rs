@@ -743,8 +743,13 @@ fn tracking_command(
             Ok((q, lp.fk(&q)))
         }
         Controller::ThesisCartesian => {
+            // Z from the PI, X and Y from the path (Fig. 4.21). The handed-over integral holds
+            // the compliant servo's deflection, which lies along the insertion axis: the point
+            // goes down the shaft through (X, Y) at the read height, as the approach left it.
+            // Taken straight down instead, the 1 cm deflection swings the outer joints and
+            // shoves the ball 3.5 mm sideways at q2 = -20 deg (7.8 N on the rigid cylinder).
             let z = law.command(&input(reading.tip[2]));
-            let p = [xy[0], xy[1], z];
+            let p = along_shaft(xy, reading.tip[2], z);
             Ok((lp.ik(p)?, p))
         }
         Controller::Preview => Err(ExperimentError::invalid("controller", "the preview law has its own branch")),
