@@ -113,7 +113,7 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
                 solver::solve_links(sm, ss, h);
                 contact::solve(sm, ss, &mut state.buffers);
             }
-            solver::finish_velocities(sm, ss, h);
+            ss.motion_ok = solver::finish_velocities(sm, ss, h, model.solver.max_speed);
             report.node_contacts += state.buffers.nodes.len();
             report.face_contacts += state.buffers.faces.len();
             let colliders = &state.rigid.colliders;
@@ -210,23 +210,13 @@ fn motion_problem(finite_position: bool, v: Vector, limit: f64) -> Option<String
     }
 }
 
-/// Whether every node is finite and below the speed limit: a branch-free scan (the common case
-/// of every step), leaving the search for the offending node to [`motion_problem`].
-fn soft_motion_ok(positions: &[Vector], velocities: &[Vector], limit: f64) -> bool {
-    let limit2 = limit * limit;
-    let mut ok = true;
-    for (x, v) in positions.iter().zip(velocities) {
-        // NaN fails every comparison, so a non-finite speed fails `<=` as well.
-        ok &= x.is_finite() & (v.length_squared() <= limit2);
-    }
-    ok
-}
-
 /// Non-finite or exploding values end the step with an error naming the body and node.
 fn stage_guard(model: &Model, state: &State) -> Result<(), SimError> {
     let limit = model.solver.max_speed;
     for (sm, ss) in model.soft_bodies.iter().zip(&state.soft) {
-        if soft_motion_ok(&ss.positions, &ss.velocities, limit) {
+        // The common case of every step: the last velocity pass found nothing (a body that
+        // has not stepped yet holds its validated initial state). Only then search the nodes.
+        if ss.motion_ok {
             continue;
         }
         for (i, (x, v)) in ss.positions.iter().zip(&ss.velocities).enumerate() {

@@ -1,6 +1,7 @@
 //! Our soft-body solver: Bullet-style position-based mass-spring bodies (and XPBD lattices with
 //! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
 
+pub(crate) mod bullet_links;
 pub(crate) mod contact;
 pub(crate) mod pose_matching;
 pub(crate) mod solver;
@@ -23,6 +24,10 @@ pub struct SoftState {
     pub(crate) frame_rotation: Rotation,
     /// Pose-matching frame: centre of mass.
     pub(crate) frame_com: Vector,
+    /// Node positions as the Bullet-mode link kernel reads them, during position iterations.
+    pub(crate) slots: Vec<bullet_links::Slot>,
+    /// Whether the last step left every node finite and below the speed limit.
+    pub(crate) motion_ok: bool,
 }
 
 impl SoftState {
@@ -37,6 +42,8 @@ impl SoftState {
             lambdas: vec![0.0; model.links.len()],
             frame_rotation: Rotation::IDENTITY,
             frame_com: com,
+            slots: Vec::with_capacity(n),
+            motion_ok: true,
         }
     }
 

@@ -2,8 +2,9 @@
 //! and XPBD for physically parameterised links).
 
 use super::SoftState;
+use super::bullet_links;
 use crate::math::Vector;
-use crate::model::{Link, LinkStiffness, SoftBodyModel};
+use crate::model::{LinkStiffness, SoftBodyModel};
 
 /// Explicit velocity update and position prediction; remembers the start-of-step positions.
 pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vector, dt: f64) {
@@ -58,7 +59,11 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
 pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
     let x = &mut state.positions;
     match model.desc.stiffness {
-        LinkStiffness::Bullet => solve_bullet_links(&model.links, x),
+        LinkStiffness::Bullet => {
+            bullet_links::load(x, &mut state.slots);
+            bullet_links::iterate(&model.bullet_links, &mut state.slots);
+            bullet_links::store(&state.slots, x);
+        }
         LinkStiffness::Physical => {
             let w = &model.inv_mass;
             let inv_dt2 = 1.0 / (dt * dt);
@@ -82,32 +87,18 @@ pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64)
     }
 }
 
-/// Bullet's PSolve_Links over all links in their (coloured) order.
-fn solve_bullet_links(links: &[Link], x: &mut [Vector]) {
-    for l in links {
-        solve_bullet_link(l, x);
-    }
-}
-
-/// One Bullet link: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST, node i moving by
-/// k·w_i·d; the link carries kLST·w_i/(wa + wb) precomputed.
-#[inline(always)]
-fn solve_bullet_link(l: &Link, x: &mut [Vector]) {
-    let (a, b) = (l.a as usize, l.b as usize);
-    // Both ends are read before either is written: a link never joins a node to itself
-    // (validation rejects zero rest length), so this is Bullet's update.
-    let (xa, xb) = (x[a], x[b]);
-    let d = xb - xa;
-    let len2 = d.length_squared();
-    let k = (l.rest2 - len2) / (l.rest2 + len2);
-    x[a] = xa - d * (k * l.gain_a);
-    x[b] = xb + d * (k * l.gain_b);
-}
-
 /// Velocities from the position change, with Bullet's kDP damping: v = (x − q)/dt · (1 − kDP).
-pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
+///
+/// Returns whether every node is finite and below `speed_limit` (m/s): the divergence guard's
+/// scan, fused into this last pass over the nodes. NaN fails every comparison, so a non-finite
+/// speed fails `<=` as well.
+pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt: f64, speed_limit: f64) -> bool {
     let scale = (1.0 - model.desc.material.k_dp) / dt;
+    let limit2 = speed_limit * speed_limit;
+    let mut ok = true;
     for ((v, x), q) in state.velocities.iter_mut().zip(&state.positions).zip(&state.previous) {
         *v = (*x - *q) * scale;
+        ok &= x.is_finite() & (v.length_squared() <= limit2);
     }
+    ok
 }
