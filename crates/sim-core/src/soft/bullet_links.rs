@@ -35,10 +35,18 @@ pub(crate) struct BulletLink {
     pub gain_b: f64,
 }
 
-/// Copies node positions into `slots` (whose capacity is the node count: no allocation).
+/// The slot count for `nodes` nodes: the next power of two, so that the kernel can index with
+/// a mask, which the compiler proves in bounds (no per-access bounds check).
+pub(crate) fn slot_count(nodes: usize) -> usize {
+    nodes.next_power_of_two()
+}
+
+/// Copies node positions into `slots`, padded with zero slots to [`slot_count`] (allocated
+/// with that capacity: no allocation here).
 pub(crate) fn load(x: &[Vector], slots: &mut Vec<Slot>) {
     slots.clear();
     slots.extend(x.iter().map(|p| [p.x, p.y, p.z, 0.0]));
+    slots.resize(slot_count(x.len()), [0.0; 4]);
 }
 
 /// Copies the slots back into node positions.
@@ -59,8 +67,15 @@ pub(crate) fn iterate(links: &[BulletLink], slots: &mut [Slot]) {
 /// the baseline-target path for tests.
 #[inline(always)]
 pub(crate) fn iterate_generic(links: &[BulletLink], slots: &mut [Slot]) {
+    debug_assert!(slots.len().is_power_of_two(), "slots come from `load`");
+    // Node indices are below the node count ≤ slots.len(), a power of two: masking leaves
+    // them unchanged, and `i & (len − 1) < len` lets the compiler drop the bounds checks.
+    let mask = slots.len().wrapping_sub(1);
+    if slots.is_empty() {
+        return;
+    }
     for l in links {
-        let (a, b) = (l.a as usize, l.b as usize);
+        let (a, b) = (l.a as usize & mask, l.b as usize & mask);
         // Both ends are read before either is written: a link never joins a node to itself
         // (validation rejects zero rest length), so this is Bullet's update.
         let (pa, pb) = (slots[a], slots[b]);

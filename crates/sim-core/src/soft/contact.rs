@@ -90,10 +90,15 @@ const ALL_SLABS: u8 = 0b11_1111;
 /// triangles the per-triangle box test did, at one byte per vertex instead of nine loads.
 fn slab_flags(positions: &[Vector], center: Vector, r: f64, out: &mut Vec<u8>) {
     out.clear();
+    // Plain comparisons joined with `|`: branch-free, and the same tests as `cmple`/`cmpge`.
     out.extend(positions.iter().map(|x| {
-        let below = (*x - r).cmple(center).bitmask() as u8;
-        let above = (*x + r).cmpge(center).bitmask() as u8;
-        below | (above << 3)
+        let (lo, hi) = (*x - r, *x + r);
+        (lo.x <= center.x) as u8
+            | ((lo.y <= center.y) as u8) << 1
+            | ((lo.z <= center.z) as u8) << 2
+            | ((hi.x >= center.x) as u8) << 3
+            | ((hi.y >= center.y) as u8) << 4
+            | ((hi.z >= center.z) as u8) << 5
     }));
 }
 
@@ -154,8 +159,16 @@ pub(crate) fn detect(
         let mu = mat.k_df * snap.friction;
         let box_lo = snap.mins - reach;
         let box_hi = snap.maxs + reach;
-        for (i, x) in state.positions.iter().enumerate() {
-            if model.inv_mass[i] == 0.0 || !(x.cmpge(box_lo).all() && x.cmple(box_hi).all()) {
+        for (i, (x, w)) in state.positions.iter().zip(&model.inv_mass).enumerate() {
+            // Branch-free box test (the same six comparisons as `cmpge(lo).all() && cmple(hi).all()`):
+            // most nodes of a body resting on a collider fail it.
+            let in_box = (x.x >= box_lo.x)
+                & (x.y >= box_lo.y)
+                & (x.z >= box_lo.z)
+                & (x.x <= box_hi.x)
+                & (x.y <= box_hi.y)
+                & (x.z <= box_hi.z);
+            if *w == 0.0 || !in_box {
                 continue;
             }
             // Closest surface point and outward normal at the start-of-step collider pose.

@@ -42,7 +42,7 @@ impl SoftState {
             lambdas: vec![0.0; model.links.len()],
             frame_rotation: Rotation::IDENTITY,
             frame_com: com,
-            slots: Vec::with_capacity(n),
+            slots: Vec::with_capacity(bullet_links::slot_count(n)),
             motion_ok: true,
         }
     }
