@@ -109,10 +109,7 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
             }
             pose_matching::apply(sm, ss);
             contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
-            for _ in 0..sm.desc.material.piterations {
-                solver::solve_links(sm, ss, h);
-                contact::solve(sm, ss, &mut state.buffers);
-            }
+            solver::solve_positions(sm, ss, &mut state.buffers, h);
             ss.motion_ok = solver::finish_velocities(sm, ss, h, model.solver.max_speed);
             report.node_contacts += state.buffers.nodes.len();
             report.face_contacts += state.buffers.faces.len();

@@ -42,11 +42,16 @@ pub(crate) fn slot_count(nodes: usize) -> usize {
 }
 
 /// Copies node positions into `slots`, padded with zero slots to [`slot_count`] (allocated
-/// with that capacity: no allocation here).
+/// with that capacity: no allocation here). The padding is written once and never touched.
 pub(crate) fn load(x: &[Vector], slots: &mut Vec<Slot>) {
-    slots.clear();
-    slots.extend(x.iter().map(|p| [p.x, p.y, p.z, 0.0]));
-    slots.resize(slot_count(x.len()), [0.0; 4]);
+    let count = slot_count(x.len());
+    if slots.len() != count {
+        slots.clear();
+        slots.resize(count, [0.0; 4]);
+    }
+    for (s, p) in slots.iter_mut().zip(x) {
+        *s = [p.x, p.y, p.z, 0.0];
+    }
 }
 
 /// Copies the slots back into node positions.

@@ -2,7 +2,8 @@
 //! and XPBD for physically parameterised links).
 
 use super::SoftState;
-use super::bullet_links;
+use super::bullet_links::{self, Slot};
+use super::contact::{self, ContactBuffers};
 use crate::math::Vector;
 use crate::model::{LinkStiffness, SoftBodyModel};
 
@@ -54,36 +55,78 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
     }
 }
 
-/// One position iteration over all links.
-#[inline]
-pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
-    let x = &mut state.positions;
+/// The position iterations: `piterations` times all links, then one PGS pass over the contacts.
+///
+/// Bullet-mode links run on the kernel's slots (see [`bullet_links`]), loaded once and stored
+/// once; between iterations only the nodes the contacts touch are copied to the positions the
+/// contact solver reads and back. Every other node is read and written by the links alone, so
+/// the result is bit for bit that of copying everything each iteration.
+pub(crate) fn solve_positions(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers, dt: f64) {
+    let iterations = model.desc.material.piterations;
     match model.desc.stiffness {
         LinkStiffness::Bullet => {
-            bullet_links::load(x, &mut state.slots);
-            bullet_links::iterate(&model.bullet_links, &mut state.slots);
-            bullet_links::store(&state.slots, x);
+            bullet_links::load(&state.positions, &mut state.slots);
+            for _ in 0..iterations {
+                bullet_links::iterate(&model.bullet_links, &mut state.slots);
+                slots_to_positions(buffers, &state.slots, &mut state.positions);
+                contact::solve(model, state, buffers);
+                positions_to_slots(buffers, &state.positions, &mut state.slots);
+            }
+            bullet_links::store(&state.slots, &mut state.positions);
         }
         LinkStiffness::Physical => {
-            let w = &model.inv_mass;
-            let inv_dt2 = 1.0 / (dt * dt);
-            let lambdas = &mut state.lambdas;
-            for (l, lambda) in model.links.iter().zip(lambdas.iter_mut()) {
-                let (a, b) = (l.a as usize, l.b as usize);
-                let d = x[b] - x[a];
-                let len = d.length();
-                if len <= 1e-12 {
-                    continue;
-                }
-                let c = len - l.rest;
-                let alpha = l.compliance * inv_dt2;
-                let dl = (-c - alpha * *lambda) / (w[a] + w[b] + alpha);
-                *lambda += dl;
-                let n = d / len;
-                x[a] -= n * (dl * w[a]);
-                x[b] += n * (dl * w[b]);
+            for _ in 0..iterations {
+                solve_physical_links(model, state, dt);
+                contact::solve(model, state, buffers);
             }
         }
+    }
+}
+
+/// The nodes the contact solver reads and writes: those of node contacts and of face contacts.
+fn contact_nodes(buffers: &ContactBuffers) -> impl Iterator<Item = usize> + '_ {
+    let nodes = buffers.nodes.iter().map(|c| c.node);
+    let faces = buffers.faces.iter().flat_map(|f| f.tri);
+    nodes.chain(faces).map(|i| i as usize)
+}
+
+/// Slots → positions for the contact nodes.
+fn slots_to_positions(buffers: &ContactBuffers, slots: &[Slot], x: &mut [Vector]) {
+    for i in contact_nodes(buffers) {
+        if let (Some(s), Some(p)) = (slots.get(i), x.get_mut(i)) {
+            *p = Vector::new(s[0], s[1], s[2]);
+        }
+    }
+}
+
+/// Positions → slots for the contact nodes.
+fn positions_to_slots(buffers: &ContactBuffers, x: &[Vector], slots: &mut [Slot]) {
+    for i in contact_nodes(buffers) {
+        if let (Some(p), Some(s)) = (x.get(i), slots.get_mut(i)) {
+            *s = [p.x, p.y, p.z, 0.0];
+        }
+    }
+}
+
+/// One XPBD iteration over all links (physically parameterised bodies).
+fn solve_physical_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
+    let x = &mut state.positions;
+    let w = &model.inv_mass;
+    let inv_dt2 = 1.0 / (dt * dt);
+    for (l, lambda) in model.links.iter().zip(state.lambdas.iter_mut()) {
+        let (a, b) = (l.a as usize, l.b as usize);
+        let d = x[b] - x[a];
+        let len = d.length();
+        if len <= 1e-12 {
+            continue;
+        }
+        let c = len - l.rest;
+        let alpha = l.compliance * inv_dt2;
+        let dl = (-c - alpha * *lambda) / (w[a] + w[b] + alpha);
+        *lambda += dl;
+        let n = d / len;
+        x[a] -= n * (dl * w[a]);
+        x[b] += n * (dl * w[b]);
     }
 }
 
