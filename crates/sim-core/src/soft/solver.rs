@@ -58,21 +58,27 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
 /// The position iterations: `piterations` times all links, then one PGS pass over the contacts.
 ///
 /// Bullet-mode links run on the kernel's slots (see [`bullet_links`]), loaded once and stored
-/// once; between iterations only the nodes the contacts touch are copied to the positions the
-/// contact solver reads and back. Every other node is read and written by the links alone, so
+/// once before the last contact pass; between earlier iterations only the nodes the contacts
+/// touch are copied to the positions the contact solver reads and back. Every other node is read and written by the links alone, so
 /// the result is bit for bit that of copying everything each iteration.
 pub(crate) fn solve_positions(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers, dt: f64) {
     let iterations = model.desc.material.piterations;
     match model.desc.stiffness {
         LinkStiffness::Bullet => {
+            if iterations == 0 {
+                return;
+            }
             bullet_links::load(&state.positions, &mut state.slots);
-            for _ in 0..iterations {
+            for _ in 1..iterations {
                 bullet_links::iterate(&model.bullet_links, &mut state.slots);
                 slots_to_positions(buffers, &state.slots, &mut state.positions);
                 contact::solve(model, state, buffers);
                 positions_to_slots(buffers, &state.positions, &mut state.slots);
             }
+            // The last iteration hands every node back before its contact pass.
+            bullet_links::iterate(&model.bullet_links, &mut state.slots);
             bullet_links::store(&state.slots, &mut state.positions);
+            contact::solve(model, state, buffers);
         }
         LinkStiffness::Physical => {
             for _ in 0..iterations {
