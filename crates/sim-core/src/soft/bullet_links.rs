@@ -3,8 +3,9 @@
 //! A `Vector` is three f64 (24 bytes): every link end costs three scalar loads and three scalar
 //! stores. Copying the nodes into 4-lane slots (x, y, z, 0) for the position iterations makes
 //! each end one 256-bit load and one 256-bit store and the link's vector arithmetic one
-//! instruction per operation (27 % more cloth steps per second; solving four links of a colour
-//! per instruction did not vectorise the gathers and was slower).
+//! instruction per operation: 28 instructions per link with AVX2, about 38 before (callgrind).
+//! Solving four links of one colour per instruction was tried: LLVM kept the gathers and the
+//! division scalar, and it was no faster.
 //!
 //! The kernel is compiled for AVX2 as well as the baseline target and picked at run time
 //! (`multiversion`). Both paths perform the same IEEE operations (sub, mul, add, div, each exact
