@@ -2,6 +2,7 @@
 //! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
 
 pub(crate) mod cluster;
+pub(crate) mod bullet_links;
 pub(crate) mod contact;
 pub(crate) mod pose_matching;
 pub(crate) mod solver;
@@ -26,6 +27,10 @@ pub struct SoftState {
     pub(crate) frame_com: Vector,
     /// Cluster contact joints and scratch (cluster mode only; empty otherwise).
     pub(crate) clusters: cluster::ClusterState,
+    /// Node positions as the Bullet-mode link kernel reads them, during position iterations.
+    pub(crate) slots: Vec<bullet_links::Slot>,
+    /// Whether the last step left every node finite and below the speed limit.
+    pub(crate) motion_ok: bool,
 }
 
 impl SoftState {
@@ -41,6 +46,8 @@ impl SoftState {
             frame_rotation: Rotation::IDENTITY,
             frame_com: com,
             clusters: cluster::ClusterState::new(model),
+            slots: Vec::with_capacity(bullet_links::slot_count(n)),
+            motion_ok: true,
         }
     }
 

@@ -2,8 +2,10 @@
 //! and XPBD for physically parameterised links).
 
 use super::SoftState;
+use super::bullet_links::{self, Slot};
+use super::contact::{self, ContactBuffers};
 use crate::math::Vector;
-use crate::model::{Link, LinkStiffness, SoftBodyModel};
+use crate::model::{LinkStiffness, SoftBodyModel};
 
 /// Explicit velocity update and position prediction; remembers the start-of-step positions.
 pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vector, dt: f64) {
@@ -53,61 +55,99 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
     }
 }
 
-/// One position iteration over all links.
-#[inline]
-pub(crate) fn solve_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
-    let x = &mut state.positions;
+/// The position iterations: `piterations` times all links, then one PGS pass over the contacts.
+///
+/// Bullet-mode links run on the kernel's slots (see [`bullet_links`]), loaded once and stored
+/// once before the last contact pass; between earlier iterations only the nodes the contacts
+/// touch are copied to the positions the contact solver reads and back. Every other node is read and written by the links alone, so
+/// the result is bit for bit that of copying everything each iteration.
+pub(crate) fn solve_positions(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers, dt: f64) {
+    let iterations = model.desc.material.piterations;
     match model.desc.stiffness {
-        LinkStiffness::Bullet => solve_bullet_links(&model.links, x),
+        LinkStiffness::Bullet => {
+            if iterations == 0 {
+                return;
+            }
+            bullet_links::load(&state.positions, &mut state.slots);
+            for _ in 1..iterations {
+                bullet_links::iterate(&model.bullet_links, &mut state.slots);
+                slots_to_positions(buffers, &state.slots, &mut state.positions);
+                contact::solve(model, state, buffers);
+                positions_to_slots(buffers, &state.positions, &mut state.slots);
+            }
+            // The last iteration hands every node back before its contact pass.
+            bullet_links::iterate(&model.bullet_links, &mut state.slots);
+            bullet_links::store(&state.slots, &mut state.positions);
+            contact::solve(model, state, buffers);
+        }
         LinkStiffness::Physical => {
-            let w = &model.inv_mass;
-            let inv_dt2 = 1.0 / (dt * dt);
-            let lambdas = &mut state.lambdas;
-            for (l, lambda) in model.links.iter().zip(lambdas.iter_mut()) {
-                let (a, b) = (l.a as usize, l.b as usize);
-                let d = x[b] - x[a];
-                let len = d.length();
-                if len <= 1e-12 {
-                    continue;
-                }
-                let c = len - l.rest;
-                let alpha = l.compliance * inv_dt2;
-                let dl = (-c - alpha * *lambda) / (w[a] + w[b] + alpha);
-                *lambda += dl;
-                let n = d / len;
-                x[a] -= n * (dl * w[a]);
-                x[b] += n * (dl * w[b]);
+            for _ in 0..iterations {
+                solve_physical_links(model, state, dt);
+                contact::solve(model, state, buffers);
             }
         }
     }
 }
 
-/// Bullet's PSolve_Links over all links in their (coloured) order.
-fn solve_bullet_links(links: &[Link], x: &mut [Vector]) {
-    for l in links {
-        solve_bullet_link(l, x);
+/// The nodes the contact solver reads and writes: those of node contacts and of face contacts.
+fn contact_nodes(buffers: &ContactBuffers) -> impl Iterator<Item = usize> + '_ {
+    let nodes = buffers.nodes.iter().map(|c| c.node);
+    let faces = buffers.faces.iter().flat_map(|f| f.tri);
+    nodes.chain(faces).map(|i| i as usize)
+}
+
+/// Slots → positions for the contact nodes.
+fn slots_to_positions(buffers: &ContactBuffers, slots: &[Slot], x: &mut [Vector]) {
+    for i in contact_nodes(buffers) {
+        if let (Some(s), Some(p)) = (slots.get(i), x.get_mut(i)) {
+            *p = Vector::new(s[0], s[1], s[2]);
+        }
     }
 }
 
-/// One Bullet link: k = (L0² − L²) / (c0 (L0² + L²)), c0 = (wa + wb) / kLST, node i moving by
-/// k·w_i·d; the link carries kLST·w_i/(wa + wb) precomputed.
-#[inline(always)]
-fn solve_bullet_link(l: &Link, x: &mut [Vector]) {
-    let (a, b) = (l.a as usize, l.b as usize);
-    // Both ends are read before either is written: a link never joins a node to itself
-    // (validation rejects zero rest length), so this is Bullet's update.
-    let (xa, xb) = (x[a], x[b]);
-    let d = xb - xa;
-    let len2 = d.length_squared();
-    let k = (l.rest2 - len2) / (l.rest2 + len2);
-    x[a] = xa - d * (k * l.gain_a);
-    x[b] = xb + d * (k * l.gain_b);
+/// Positions → slots for the contact nodes.
+fn positions_to_slots(buffers: &ContactBuffers, x: &[Vector], slots: &mut [Slot]) {
+    for i in contact_nodes(buffers) {
+        if let (Some(p), Some(s)) = (x.get(i), slots.get_mut(i)) {
+            *s = [p.x, p.y, p.z, 0.0];
+        }
+    }
+}
+
+/// One XPBD iteration over all links (physically parameterised bodies).
+fn solve_physical_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
+    let x = &mut state.positions;
+    let w = &model.inv_mass;
+    let inv_dt2 = 1.0 / (dt * dt);
+    for (l, lambda) in model.links.iter().zip(state.lambdas.iter_mut()) {
+        let (a, b) = (l.a as usize, l.b as usize);
+        let d = x[b] - x[a];
+        let len = d.length();
+        if len <= 1e-12 {
+            continue;
+        }
+        let c = len - l.rest;
+        let alpha = l.compliance * inv_dt2;
+        let dl = (-c - alpha * *lambda) / (w[a] + w[b] + alpha);
+        *lambda += dl;
+        let n = d / len;
+        x[a] -= n * (dl * w[a]);
+        x[b] += n * (dl * w[b]);
+    }
 }
 
 /// Velocities from the position change, with Bullet's kDP damping: v = (x − q)/dt · (1 − kDP).
-pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
+///
+/// Returns whether every node is finite and below `speed_limit` (m/s): the divergence guard's
+/// scan, fused into this last pass over the nodes. NaN fails every comparison, so a non-finite
+/// speed fails `<=` as well.
+pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt: f64, speed_limit: f64) -> bool {
     let scale = (1.0 - model.desc.material.k_dp) / dt;
+    let limit2 = speed_limit * speed_limit;
+    let mut ok = true;
     for ((v, x), q) in state.velocities.iter_mut().zip(&state.positions).zip(&state.previous) {
         *v = (*x - *q) * scale;
+        ok &= x.is_finite() & (v.length_squared() <= limit2);
     }
+    ok
 }
