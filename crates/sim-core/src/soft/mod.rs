@@ -1,8 +1,8 @@
 //! Our soft-body solver: Bullet-style position-based mass-spring bodies (and XPBD lattices with
 //! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
 
-pub(crate) mod cluster;
 pub(crate) mod bullet_links;
+pub(crate) mod cluster;
 pub(crate) mod contact;
 pub(crate) mod pose_matching;
 pub(crate) mod solver;
