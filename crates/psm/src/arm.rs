@@ -143,7 +143,12 @@ pub struct ProbePsmBuilder {
 
 impl ProbePsmBuilder {
     /// A probe PSM named "psm" at `base`, at q = (0, 0, 0.1 m), with [`default_gains`], the dVRK
-    /// limits, the thesis tip (7.5 mm, 1 g, friction 0.5) and gravity compensation.
+    /// limits, the thesis tip (7.5 mm, 1 g, frictionless) and gravity compensation.
+    ///
+    /// Frictionless because every thesis PSM file (`PSM_CONFIGS_EXP/PSM_*.yaml`, body `tool roll
+    /// link` with mesh `tip_ball.STL`) sets `friction: {rolling: 0.0, static: 0.0}`, with the
+    /// earlier 0.5 commented out; Bullet multiplies the two bodies' coefficients (and kDF for
+    /// soft bodies), so the thesis's probe slid without friction on every body.
     pub fn new(base: PsmBase) -> Self {
         Self {
             name: "psm".into(),
@@ -153,7 +158,7 @@ impl ProbePsmBuilder {
             limits: ProbeLimits::probe_psm(),
             tip_mass: TIP_MASS,
             tip_radius: PROBE_RADIUS,
-            tip_friction: 0.5,
+            tip_friction: 0.0,
             gravity_compensation: true,
         }
     }

@@ -347,3 +347,30 @@ fn modelled_sensor_on_the_hanging_tip_adds_its_bias_and_noise() {
     // them. The tip is at rest from the first step (placed at its joint targets).
     assert!((mean - expected).abs().max_element() < 4.0 * sigma / (n as f64).sqrt(), "mean {mean}");
 }
+
+#[test]
+fn builtin_tip_is_as_frictionless_as_every_thesis_psm_file() {
+    // The thesis's PSM files give the tip ball (mesh `tip_ball.STL`) `friction: {static: 0.0}`;
+    // read them in place so that a changed default cannot drift from what the thesis ran.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/ambf-reference/thesis/descriptions/multi-bodies/PSM_CONFIGS_EXP");
+    let builtin = ProbePsmBuilder::new(vertical_base(Vector::new(0.0, 0.0, 0.5))).tip_friction;
+    let mut checked = 0;
+    for name in [
+        "PSM_cyl.yaml",
+        "PSM_sponge_default.yaml",
+        "PSM_sponge_moreV.yaml",
+        "PSM_sponge_soft.yaml",
+        "PSM_cloth_default.yaml",
+    ] {
+        let file = sim_core::scene::parse_adf_file(&dir.join(name)).expect("thesis PSM file parses");
+        let tip = file
+            .bodies
+            .iter()
+            .find(|b| b.mesh.as_ref().is_some_and(|m| m.file_name == "tip_ball.STL"))
+            .expect("every thesis PSM file has the tip ball");
+        assert_eq!(tip.friction.static_friction, builtin, "{name}");
+        checked += 1;
+    }
+    assert_eq!(checked, 5);
+}
