@@ -101,15 +101,22 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
         let substeps = sm.desc.substeps.max(1);
         let h = dt / substeps as f64;
         for _ in 0..substeps {
-            solver::predict(sm, ss, model.solver.gravity, h);
+            // Bullet's predictMotion fits the frame to the predicted positions (updatePose)
+            // right before matching; a frame from the previous step lags by v·dt and turns kMT
+            // into a drag on the whole body. Without velocity iterations the prediction is final
+            // and its pass gathers the fit's sums.
+            let matching = sm.desc.material.k_mt > 0.0;
+            let fused = matching && sm.desc.material.viterations == 0;
+            let mut sums = pose_matching::Moments::default();
+            solver::predict(sm, ss, model.solver.gravity, h, fused.then_some(&mut sums));
             solver::solve_link_velocities(sm, ss, h);
-            if sm.desc.material.k_mt > 0.0 {
-                // Bullet's predictMotion fits the frame to the predicted positions (updatePose)
-                // right before matching; a frame from the previous step lags by v·dt and turns
-                // kMT into a drag on the whole body.
-                pose_matching::update_frame(sm, ss);
+            if matching {
+                if !fused {
+                    sums = pose_matching::Moments::of(sm, &ss.positions);
+                }
+                pose_matching::update_frame(sm, ss, &sums);
             }
-            pose_matching::apply(sm, ss);
+            let matched = pose_matching::apply(sm, ss);
             let clustered = sm.num_clusters() > 0;
             if clustered {
                 // Bullet's CL_RS: cluster joints replace the node contacts (solveClusters runs
@@ -117,8 +124,11 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
                 contact::clear(&mut state.buffers);
                 cluster::detect(sm, ss, &state.rigid, &state.buffers.colliders, h);
                 cluster::solve(sm, ss, &state.buffers.colliders, h);
+                solver::load_slots(sm, ss);
             } else {
-                contact::detect(sm, ss, &state.rigid, &mut state.buffers, h);
+                solver::load_slots(sm, ss);
+                let bounds = matched.unwrap_or_else(|| contact::NodeBounds::of(&ss.positions, &ss.previous));
+                contact::detect(sm, ss, &state.rigid, &mut state.buffers, h, &bounds);
             }
             solver::solve_positions(sm, ss, &mut state.buffers, h);
             ss.motion_ok = solver::finish_velocities(sm, ss, h, model.solver.max_speed);

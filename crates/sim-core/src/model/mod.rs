@@ -10,7 +10,7 @@ pub mod soft;
 
 use crate::error::ModelError;
 use crate::math::Vector;
-use crate::soft::bullet_links::BulletLink;
+use crate::soft::bullet_links::{self, BulletLink, LinkBlock};
 pub use joint::{JointDesc, JointKind, PdMotor};
 pub use rigid::{Axis, BodyKind, ColliderDesc, MeshShape, RigidBodyDesc, Shape};
 pub use soft::{LatticeSpec, LinkDesc, LinkKind, LinkStiffness, RigidContact, SoftBodyDesc, SoftMaterial};
@@ -132,8 +132,8 @@ pub struct SoftBodyModel {
     pub desc: SoftBodyDesc,
     pub(crate) inv_mass: Vec<f64>,
     pub(crate) links: Vec<Link>,
-    /// The same links, in the same order, as the Bullet-mode kernel reads them.
-    pub(crate) bullet_links: Vec<BulletLink>,
+    /// The same links packed for the Bullet-mode kernel: four without a shared node per block.
+    pub(crate) link_blocks: Vec<LinkBlock>,
     /// Rest positions relative to the rest centre of mass (pose matching).
     pub(crate) rest_relative: Vec<Vector>,
     pub(crate) total_mass: f64,
@@ -169,10 +169,11 @@ impl SoftBodyModel {
             })
             .collect();
         let links = order_for_latency(links, desc.nodes.len());
-        let bullet_links = links
+        let bullet_links: Vec<BulletLink> = links
             .iter()
             .map(|l| BulletLink { a: l.a, b: l.b, rest2: l.rest2, gain_a: l.gain_a, gain_b: l.gain_b })
             .collect();
+        let link_blocks = bullet_links::pack(&bullet_links, desc.nodes.len());
         let total_mass: f64 = desc.masses.iter().sum();
         let com = desc.nodes.iter().zip(&desc.masses).map(|(p, m)| *p * *m).sum::<Vector>() / total_mass;
         let rest_relative = desc.nodes.iter().map(|p| *p - com).collect();
@@ -180,7 +181,7 @@ impl SoftBodyModel {
             RigidContact::Clusters => cluster::face_clusters(&desc),
             RigidContact::Nodes => Vec::new(),
         };
-        Self { desc, inv_mass, links, bullet_links, rest_relative, total_mass, clusters }
+        Self { desc, inv_mass, links, link_blocks, rest_relative, total_mass, clusters }
     }
 
     /// Number of nodes.

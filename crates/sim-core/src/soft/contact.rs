@@ -6,8 +6,10 @@
 //! step (two-way coupling) and recorded as the ground-truth contact force.
 
 use super::SoftState;
+use super::bullet_links::Slot;
+use super::slab_flags::{self, ALL_SLABS};
 use crate::math::{Pose, Vector};
-use crate::model::SoftBodyModel;
+use crate::model::{LinkStiffness, SoftBodyModel};
 use crate::rigid::{ColliderRef, RigidWorld};
 
 /// What the contact stage needs of a collider this step.
@@ -79,32 +81,8 @@ pub(crate) struct ContactBuffers {
     pub colliders: Vec<ColliderSnapshot>,
     pub nodes: Vec<NodeContact>,
     pub faces: Vec<FaceContact>,
-    /// Per node, which sides of a sphere's reach box it lies within (see [`slab_flags`]).
+    /// Per node, which sides of a sphere's reach box it lies within (see [`slab_flags`](super::slab_flags)).
     pub node_flags: Vec<u8>,
-}
-
-/// All six slab bits set: the node is within the reach box on every side.
-const ALL_SLABS: u8 = 0b11_1111;
-
-/// Per node, six bits: bit k (k = axis) is set when `x[k] − r ≤ center[k]`, bit 3 + k when
-/// `x[k] + r ≥ center[k]`.
-///
-/// A triangle's bounding box grown by r holds `center` exactly when, on every axis, some vertex
-/// passes each of the two tests, i.e. when the OR of its vertices' flags is [`ALL_SLABS`].
-/// Rounding is monotonic, so `min(xᵢ) − r = min(xᵢ − r)` bit for bit: the test culls exactly the
-/// triangles the per-triangle box test did, at one byte per vertex instead of nine loads.
-fn slab_flags(positions: &[Vector], center: Vector, r: f64, out: &mut Vec<u8>) {
-    out.clear();
-    // Plain comparisons joined with `|`: branch-free, and the same tests as `cmple`/`cmpge`.
-    out.extend(positions.iter().map(|x| {
-        let (lo, hi) = (*x - r, *x + r);
-        (lo.x <= center.x) as u8
-            | ((lo.y <= center.y) as u8) << 1
-            | ((lo.z <= center.z) as u8) << 2
-            | ((hi.x >= center.x) as u8) << 3
-            | ((hi.y >= center.y) as u8) << 4
-            | ((hi.z >= center.z) as u8) << 5
-    }));
 }
 
 /// Captures collider poses, bounds and velocities at the start of the step.
@@ -156,13 +134,48 @@ fn welded_inv_mass(rigid: &RigidWorld, handle: rapier3d_f64::prelude::RigidBodyH
     if mass > 0.0 { 1.0 / mass } else { 0.0 }
 }
 
-/// Finds node and face contacts of one soft body against every collider.
+/// The box of a soft body's predicted positions and the largest squared node motion of the
+/// step, from which [`detect`] grows its collider tests.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NodeBounds {
+    lo: Vector,
+    hi: Vector,
+    max_motion2: f64,
+}
+
+impl NodeBounds {
+    /// Bounds of no node.
+    pub(crate) const EMPTY: Self =
+        Self { lo: Vector::splat(f64::INFINITY), hi: Vector::splat(f64::NEG_INFINITY), max_motion2: 0.0 };
+
+    /// Adds a node at `x` that started the step at `q`.
+    #[inline(always)]
+    pub(crate) fn add(&mut self, x: Vector, q: Vector) {
+        self.lo = self.lo.min(x);
+        self.hi = self.hi.max(x);
+        self.max_motion2 = self.max_motion2.max((x - q).length_squared());
+    }
+
+    /// Bounds of `positions` that started the step at `previous`.
+    pub(crate) fn of(positions: &[Vector], previous: &[Vector]) -> Self {
+        let mut b = Self::EMPTY;
+        for (x, q) in positions.iter().zip(previous) {
+            b.add(*x, *q);
+        }
+        b
+    }
+}
+
+/// Finds node and face contacts of one soft body against every collider; `bounds` are the
+/// [`NodeBounds`] of its current positions, and a Bullet-mode body's slots must hold them
+/// (`solver::load_slots`).
 pub(crate) fn detect(
     model: &SoftBodyModel,
     state: &SoftState,
     rigid: &RigidWorld,
     buffers: &mut ContactBuffers,
     dt: f64,
+    bounds: &NodeBounds,
 ) {
     let ContactBuffers { colliders, nodes, faces, node_flags } = buffers;
     nodes.clear();
@@ -170,15 +183,8 @@ pub(crate) fn detect(
     let margin = model.desc.margin;
     let mat = &model.desc.material;
     // Soft body bounds (predicted positions), grown by the margin and by how far nodes moved.
-    let mut lo = Vector::splat(f64::INFINITY);
-    let mut hi = Vector::splat(f64::NEG_INFINITY);
-    let mut max_motion: f64 = 0.0;
-    for (x, q) in state.positions.iter().zip(&state.previous) {
-        lo = lo.min(*x);
-        hi = hi.max(*x);
-        max_motion = max_motion.max((*x - *q).length_squared());
-    }
-    let max_motion = max_motion.sqrt();
+    let NodeBounds { lo, hi, max_motion2 } = *bounds;
+    let max_motion = max_motion2.sqrt();
     for (ci, snap) in colliders.iter().enumerate() {
         let reach = margin + max_motion + (snap.linvel.length() + snap.angvel.length() * 0.1) * dt + 1e-4;
         let overlap = (lo - reach).cmple(snap.maxs).all() && (hi + reach).cmpge(snap.mins).all();
@@ -276,7 +282,12 @@ pub(crate) fn detect(
             let start = snap.pose.translation;
             let center = start + snap.linvel * dt;
             let r = radius + margin + max_motion + snap.linvel.length() * dt;
-            slab_flags(&state.positions, center, r, node_flags);
+            match model.desc.stiffness {
+                LinkStiffness::Bullet => {
+                    slab_flags::of_slots(&state.slots, state.positions.len(), center, r, node_flags)
+                }
+                LinkStiffness::Physical => slab_flags::of_positions(&state.positions, center, r, node_flags),
+            }
             for tri in &model.desc.triangles {
                 let [fa, fb, fc] = tri.map(|i| node_flags.get(i as usize).copied().unwrap_or(0));
                 if fa | fb | fc != ALL_SLABS {
@@ -305,15 +316,53 @@ pub(crate) fn detect(
     }
 }
 
+/// Node positions as the contact solver reads and writes them: plain positions, or the link
+/// kernel's slots (x, y, z, 0) of a Bullet-mode body, so that its contact passes need no copy.
+pub(crate) trait NodePositions {
+    /// Position of node `i`.
+    fn at(&self, i: usize) -> Vector;
+    /// Sets the position of node `i`.
+    fn set(&mut self, i: usize, x: Vector);
+}
+
+impl NodePositions for [Vector] {
+    #[inline(always)]
+    fn at(&self, i: usize) -> Vector {
+        self[i]
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, x: Vector) {
+        self[i] = x;
+    }
+}
+
+impl NodePositions for [Slot] {
+    #[inline(always)]
+    fn at(&self, i: usize) -> Vector {
+        let s = self[i];
+        Vector::new(s[0], s[1], s[2])
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, x: Vector) {
+        self[i] = [x.x, x.y, x.z, 0.0];
+    }
+}
+
 /// One PGS pass over the contacts of one soft body.
 ///
 /// Contacts with dynamic bodies are two-way: a correction is shared between the node and the
 /// body in proportion to their inverse masses (translation only), the body's share being kept
 /// as `reaction_disp` so later contacts see it; the same impulse is then given to rapier.
-pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers) {
+///
+/// `x` holds the node positions being solved (the positions, or a Bullet-mode body's link
+/// slots), `q` the start-of-step positions.
+pub(crate) fn solve<X: NodePositions + ?Sized>(
+    model: &SoftBodyModel,
+    x: &mut X,
+    q: &[Vector],
+    buffers: &mut ContactBuffers,
+) {
     let margin = model.desc.margin;
-    let x = &mut state.positions;
-    let q = &state.previous;
     let ContactBuffers { colliders, nodes, faces, .. } = buffers;
     for c in nodes.iter_mut() {
         let i = c.node as usize;
@@ -321,22 +370,23 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut 
         let w_node = model.inv_mass[i];
         let share = w_node / (w_node + snap.inv_mass);
         let moved = snap.reaction_disp;
+        let mut xi = x.at(i);
         let (n, violation) = match snap.sphere_radius {
             Some(r) => {
-                let d = x[i] - (c.point + moved);
+                let d = xi - (c.point + moved);
                 let len = d.length();
                 let n = if len > 1e-12 { d / len } else { c.normal };
                 (n, len - r - margin)
             }
-            None => (c.normal, (x[i] - (c.point + moved)).dot(c.normal) - margin),
+            None => (c.normal, (xi - (c.point + moved)).dot(c.normal) - margin),
         };
         // Normal: push out a fraction `hardness` of the penetration; the accumulated push stays >= 0.
         let dn = (-violation * c.hardness * share).max(-c.acc_n);
         c.acc_n += dn;
         let corr_n = n * dn;
-        x[i] += corr_n;
+        xi += corr_n;
         // Friction: cancel the tangential motion relative to the surface, within the Coulomb cone.
-        let rel = (x[i] - q[i]) - (c.disp + moved);
+        let rel = (xi - q[i]) - (c.disp + moved);
         let tangential = rel - n * rel.dot(n);
         let mut acc_t = c.acc_t - tangential * share;
         let limit = c.mu * c.acc_n;
@@ -346,7 +396,8 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut 
         }
         let corr_t = acc_t - c.acc_t;
         c.acc_t = acc_t;
-        x[i] += corr_t;
+        xi += corr_t;
+        x.set(i, xi);
         let corr = corr_n + corr_t;
         c.applied += corr;
         if snap.inv_mass > 0.0 {
@@ -359,12 +410,13 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut 
         let [ia, ib, ic] = f.tri.map(|i| i as usize);
         let snap = &mut colliders[f.collider as usize];
         let center = f.center + snap.reaction_disp;
-        let (p, bary) = closest_on_triangle(center, x[ia], x[ib], x[ic]);
+        let [xa, xb, xc] = [ia, ib, ic].map(|i| x.at(i));
+        let (p, bary) = closest_on_triangle(center, xa, xb, xc);
         let inside = bary.iter().all(|&b| b > 1e-9);
         // Inside the triangle the face normal (towards the sphere's side) decides; at its edges
         // and corners, the direction from the sphere to the closest point does.
         let (n, violation) = if inside {
-            let raw = (x[ib] - x[ia]).cross(x[ic] - x[ia]);
+            let raw = (xb - xa).cross(xc - xa);
             let len = raw.length();
             if len < 1e-18 {
                 continue;
@@ -390,7 +442,7 @@ pub(crate) fn solve(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut 
         let s = -violation * f.hardness / (denom + snap.inv_mass);
         for (k, idx) in [ia, ib, ic].into_iter().enumerate() {
             let corr = n * (s * w[idx] * bary[k]);
-            x[idx] += corr;
+            x.set(idx, x.at(idx) + corr);
             f.applied[k] += corr;
         }
         snap.reaction_disp -= n * (s * snap.inv_mass);
@@ -470,45 +522,4 @@ pub(crate) fn closest_on_triangle(p: Vector, a: Vector, b: Vector, c: Vector) ->
     let v = vb * denom;
     let w = vc * denom;
     (a + ab * v + ac * w, [1.0 - v - w, v, w])
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The per-triangle box test the slab flags replace.
-    fn box_test_keeps(a: Vector, b: Vector, c: Vector, center: Vector, r: f64) -> bool {
-        let tmin = a.min(b).min(c);
-        let tmax = a.max(b).max(c);
-        !((tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any())
-    }
-
-    #[test]
-    fn slab_flags_keep_exactly_the_triangles_the_box_test_keeps() {
-        // Coordinates on a coarse grid make ties (vertex exactly on the reach box) common, which
-        // is where a differently rounded test would disagree.
-        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            ((seed % 41) as f64 - 20.0) * 0.0025
-        };
-        let positions: Vec<Vector> = (0..300).map(|_| Vector::new(next(), next(), next())).collect();
-        let mut flags = Vec::new();
-        let (mut kept, mut culled) = (0, 0);
-        for _ in 0..50 {
-            let center = Vector::new(next(), next(), next());
-            let r = 0.0075 + next().abs();
-            slab_flags(&positions, center, r, &mut flags);
-            for (x, f) in positions.chunks_exact(3).zip(flags.chunks_exact(3)) {
-                let keeps = f[0] | f[1] | f[2] == ALL_SLABS;
-                let (a, b, c) = (x[0], x[1], x[2]);
-                assert_eq!(keeps, box_test_keeps(a, b, c, center, r), "{a} {b} {c} vs {center} r {r}");
-                if keeps { kept += 1 } else { culled += 1 }
-            }
-        }
-        // Both outcomes must occur, or the comparison above proved nothing.
-        assert!(kept > 100 && culled > 100, "kept {kept}, culled {culled}");
-    }
 }

@@ -5,6 +5,7 @@ pub(crate) mod bullet_links;
 pub(crate) mod cluster;
 pub(crate) mod contact;
 pub(crate) mod pose_matching;
+pub(crate) mod slab_flags;
 pub(crate) mod solver;
 
 use crate::math::{Rotation, Vector};

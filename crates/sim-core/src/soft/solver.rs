@@ -2,17 +2,45 @@
 //! and XPBD for physically parameterised links).
 
 use super::SoftState;
-use super::bullet_links::{self, Slot};
+use super::bullet_links;
 use super::contact::{self, ContactBuffers};
+use super::pose_matching::Moments;
 use crate::math::Vector;
 use crate::model::{LinkStiffness, SoftBodyModel};
 
 /// Explicit velocity update and position prediction; remembers the start-of-step positions.
-pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vector, dt: f64) {
-    let SoftState { positions, velocities, previous, lambdas, .. } = state;
-    for (((x, v), q), w) in
-        positions.iter_mut().zip(velocities.iter_mut()).zip(previous.iter_mut()).zip(&model.inv_mass)
-    {
+/// With `sums`, also accumulates the pose-matching [`Moments`] of the predicted positions in
+/// the same pass.
+pub(crate) fn predict(
+    model: &SoftBodyModel,
+    state: &mut SoftState,
+    gravity: Vector,
+    dt: f64,
+    sums: Option<&mut Moments>,
+) {
+    match sums {
+        Some(sums) => predict_nodes(model, state, gravity, dt, |x, r, m| sums.add(x, r, m)),
+        None => predict_nodes(model, state, gravity, dt, |_, _, _| {}),
+    }
+    // Only XPBD links carry multipliers; Bullet-mode links never read them.
+    if model.desc.stiffness == LinkStiffness::Physical {
+        state.lambdas.fill(0.0);
+    }
+}
+
+/// The prediction loop, handing each predicted position with its rest offset and mass to `also`.
+#[inline(always)]
+fn predict_nodes(
+    model: &SoftBodyModel,
+    state: &mut SoftState,
+    gravity: Vector,
+    dt: f64,
+    mut also: impl FnMut(Vector, Vector, f64),
+) {
+    let SoftState { positions, velocities, previous, .. } = state;
+    let nodes = positions.iter_mut().zip(velocities.iter_mut()).zip(previous.iter_mut());
+    let params = model.inv_mass.iter().zip(&model.rest_relative).zip(&model.desc.masses);
+    for (((x, v), q), ((w, r), m)) in nodes.zip(params) {
         *q = *x;
         if *w > 0.0 {
             *v += gravity * dt;
@@ -20,10 +48,7 @@ pub(crate) fn predict(model: &SoftBodyModel, state: &mut SoftState, gravity: Vec
         } else {
             *v = Vector::ZERO;
         }
-    }
-    // Only XPBD links carry multipliers; Bullet-mode links never read them.
-    if model.desc.stiffness == LinkStiffness::Physical {
-        lambdas.fill(0.0);
+        also(*x, *r, *m);
     }
 }
 
@@ -55,61 +80,34 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
     }
 }
 
+/// Copies a Bullet-mode body's positions into its link slots (see [`bullet_links`]), where
+/// they stay until [`finish_velocities`] copies them back: contact detection and the position
+/// iterations read the slots. Does nothing for physically parameterised bodies.
+pub(crate) fn load_slots(model: &SoftBodyModel, state: &mut SoftState) {
+    if model.desc.stiffness == LinkStiffness::Bullet {
+        bullet_links::load(&state.positions, &mut state.slots);
+    }
+}
+
 /// The position iterations: `piterations` times all links, then one PGS pass over the contacts.
 ///
-/// Bullet-mode links run on the kernel's slots (see [`bullet_links`]), loaded once and stored
-/// once before the last contact pass; between earlier iterations only the nodes the contacts
-/// touch are copied to the positions the contact solver reads and back. Every other node is read and written by the links alone, so
-/// the result is bit for bit that of copying everything each iteration.
+/// Bullet-mode bodies run on the slots [`load_slots`] filled, links and contacts alike, so no
+/// node is copied between iterations; the slots then hold the final positions, which
+/// [`finish_velocities`] copies back in its pass over the nodes.
 pub(crate) fn solve_positions(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers, dt: f64) {
     let iterations = model.desc.material.piterations;
     match model.desc.stiffness {
         LinkStiffness::Bullet => {
-            if iterations == 0 {
-                return;
+            for _ in 0..iterations {
+                bullet_links::iterate(&model.link_blocks, &mut state.slots);
+                contact::solve(model, &mut state.slots[..], &state.previous, buffers);
             }
-            bullet_links::load(&state.positions, &mut state.slots);
-            for _ in 1..iterations {
-                bullet_links::iterate(&model.bullet_links, &mut state.slots);
-                slots_to_positions(buffers, &state.slots, &mut state.positions);
-                contact::solve(model, state, buffers);
-                positions_to_slots(buffers, &state.positions, &mut state.slots);
-            }
-            // The last iteration hands every node back before its contact pass.
-            bullet_links::iterate(&model.bullet_links, &mut state.slots);
-            bullet_links::store(&state.slots, &mut state.positions);
-            contact::solve(model, state, buffers);
         }
         LinkStiffness::Physical => {
             for _ in 0..iterations {
                 solve_physical_links(model, state, dt);
-                contact::solve(model, state, buffers);
+                contact::solve(model, &mut state.positions[..], &state.previous, buffers);
             }
-        }
-    }
-}
-
-/// The nodes the contact solver reads and writes: those of node contacts and of face contacts.
-fn contact_nodes(buffers: &ContactBuffers) -> impl Iterator<Item = usize> + '_ {
-    let nodes = buffers.nodes.iter().map(|c| c.node);
-    let faces = buffers.faces.iter().flat_map(|f| f.tri);
-    nodes.chain(faces).map(|i| i as usize)
-}
-
-/// Slots → positions for the contact nodes.
-fn slots_to_positions(buffers: &ContactBuffers, slots: &[Slot], x: &mut [Vector]) {
-    for i in contact_nodes(buffers) {
-        if let (Some(s), Some(p)) = (slots.get(i), x.get_mut(i)) {
-            *p = Vector::new(s[0], s[1], s[2]);
-        }
-    }
-}
-
-/// Positions → slots for the contact nodes.
-fn positions_to_slots(buffers: &ContactBuffers, x: &[Vector], slots: &mut [Slot]) {
-    for i in contact_nodes(buffers) {
-        if let (Some(p), Some(s)) = (x.get(i), slots.get_mut(i)) {
-            *s = [p.x, p.y, p.z, 0.0];
         }
     }
 }
@@ -136,7 +134,8 @@ fn solve_physical_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
     }
 }
 
-/// Velocities from the position change, with Bullet's kDP damping: v = (x − q)/dt · (1 − kDP).
+/// Velocities from the position change, with Bullet's kDP damping: v = (x − q)/dt · (1 − kDP);
+/// Bullet-mode bodies first take their positions from the link slots.
 ///
 /// Returns whether every node is finite and below `speed_limit` (m/s): the divergence guard's
 /// scan, fused into this last pass over the nodes. NaN fails every comparison, so a non-finite
@@ -145,9 +144,25 @@ pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt
     let scale = (1.0 - model.desc.material.k_dp) / dt;
     let limit2 = speed_limit * speed_limit;
     let mut ok = true;
-    for ((v, x), q) in state.velocities.iter_mut().zip(&state.positions).zip(&state.previous) {
-        *v = (*x - *q) * scale;
+    let SoftState { positions, velocities, previous, slots, .. } = state;
+    let mut finish = |v: &mut Vector, x: Vector, q: Vector| {
+        *v = (x - q) * scale;
         ok &= x.is_finite() & (v.length_squared() <= limit2);
+    };
+    match model.desc.stiffness {
+        LinkStiffness::Bullet => {
+            for (((v, x), q), s) in
+                velocities.iter_mut().zip(positions.iter_mut()).zip(previous.iter()).zip(slots.iter())
+            {
+                *x = Vector::new(s[0], s[1], s[2]);
+                finish(v, *x, *q);
+            }
+        }
+        LinkStiffness::Physical => {
+            for ((v, x), q) in velocities.iter_mut().zip(positions.iter()).zip(previous.iter()) {
+                finish(v, *x, *q);
+            }
+        }
     }
     ok
 }
