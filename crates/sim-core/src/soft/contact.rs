@@ -8,7 +8,7 @@
 use super::SoftState;
 use super::bullet_links::Slot;
 use super::slab_flags::{self, ALL_SLABS};
-use crate::math::{Pose, Vector};
+use crate::math::{Pose, Rotation, Vector};
 use crate::model::{LinkStiffness, SoftBodyModel};
 use crate::rigid::{ColliderRef, RigidWorld};
 
@@ -148,6 +148,11 @@ impl NodeBounds {
     pub(crate) const EMPTY: Self =
         Self { lo: Vector::splat(f64::INFINITY), hi: Vector::splat(f64::NEG_INFINITY), max_motion2: 0.0 };
 
+    /// Bounds from their parts: the box `lo`..`hi` and the largest squared motion.
+    pub(crate) fn new(lo: Vector, hi: Vector, max_motion2: f64) -> Self {
+        Self { lo, hi, max_motion2 }
+    }
+
     /// Adds a node at `x` that started the step at `q`.
     #[inline(always)]
     pub(crate) fn add(&mut self, x: Vector, q: Vector) {
@@ -163,6 +168,41 @@ impl NodeBounds {
             b.add(*x, *q);
         }
         b
+    }
+}
+
+/// A collider pose for per-node transforms. Tables and boxes placed without rotation have
+/// exactly the identity quaternion, whose product with a vector returns every non-zero component
+/// unchanged (q·v = v·(w² − |b|²) + b·(2 v·b) + (b × v)·2w with b = 0, w = 1): the product is
+/// skipped for them, which can only change the sign of a zero component (a contact normal's
+/// zero axes, added into sums with non-zero terms).
+struct Frame {
+    pose: Pose,
+    identity: bool,
+}
+
+impl Frame {
+    fn new(pose: Pose) -> Self {
+        let identity = pose.rotation.to_array().map(f64::to_bits) == Rotation::IDENTITY.to_array().map(f64::to_bits);
+        Self { pose, identity }
+    }
+
+    /// World direction of a collider-frame direction.
+    #[inline(always)]
+    fn rotate(&self, v: Vector) -> Vector {
+        if self.identity { v } else { self.pose.rotation * v }
+    }
+
+    /// Collider-frame point of a world point.
+    #[inline(always)]
+    fn to_local(&self, p: Vector) -> Vector {
+        if self.identity { p - self.pose.translation } else { self.pose.inverse_transform_point(p) }
+    }
+
+    /// World point of a collider-frame point.
+    #[inline(always)]
+    fn to_world(&self, p: Vector) -> Vector {
+        if self.identity { p + self.pose.translation } else { self.pose.transform_point(p) }
     }
 }
 
@@ -196,6 +236,7 @@ pub(crate) fn detect(
         let mu = mat.k_df * snap.friction;
         let box_lo = snap.mins - reach;
         let box_hi = snap.maxs + reach;
+        let frame = Frame::new(snap.pose);
         for (i, (x, w)) in state.positions.iter().zip(&model.inv_mass).enumerate() {
             // Branch-free box test (the same six comparisons as `cmpge(lo).all() && cmple(hi).all()`):
             // most nodes of a body resting on a collider fail it.
@@ -216,14 +257,14 @@ pub(crate) fn detect(
                 (snap.pose.translation + n * r, n, len - r)
             } else if let Some(cuboid) = shape.as_cuboid() {
                 // Analytic box: parry's generic projection costs several times more per node.
-                let local = snap.pose.inverse_transform_point(*x);
+                let local = frame.to_local(*x);
                 let h = cuboid.half_extents;
                 let clamped = local.clamp(-h, h);
                 if clamped != local {
                     let d = local - clamped;
                     let len = d.length();
-                    let world_point = snap.pose.transform_point(clamped);
-                    (world_point, snap.pose.rotation * (d / len), len)
+                    let world_point = frame.to_world(clamped);
+                    (world_point, frame.rotate(d / len), len)
                 } else {
                     // Inside: leave through the nearest face.
                     let gap = h - local.abs();
@@ -238,7 +279,7 @@ pub(crate) fn detect(
                     n_local[axis] = local[axis].signum();
                     let mut surface = local;
                     surface[axis] = h[axis] * local[axis].signum();
-                    (snap.pose.transform_point(surface), snap.pose.rotation * n_local, -gap[axis])
+                    (frame.to_world(surface), frame.rotate(n_local), -gap[axis])
                 }
             } else if let Some(hs) = shape.as_halfspace() {
                 let n = snap.pose.rotation * hs.normal;
