@@ -144,13 +144,19 @@ fn summary_compares_cartesian_with_joint_per_body() {
         sliding(&[Body::Cylinder], &[Controller::ThesisCartesian, Controller::ThesisJoint], &options, &|| {}).unwrap();
     let summary = summarize("cartesian", &runs);
     assert_eq!(summary.conditions.len(), 2);
-    assert!(summary.conditions.iter().all(|c| c.runs == 2 && c.error_integral_ns.len() == 2));
+    assert!(summary.conditions.iter().all(|c| c.runs == 2 && c.completed == 2 && c.error_integral_ns.len() == 2));
     assert_eq!(summary.comparisons.len(), 1);
     let cmp = &summary.comparisons[0];
     assert_eq!((cmp.a.as_str(), cmp.b.as_str()), ("cartesian/cylinder/cartesian", "joint/cylinder/joint"));
-    // Two pairs: the exact two-sided signed-rank p value is 0.5 or 1 (never below 0.5).
-    let p = cmp.p_value.expect("two non-zero differences give a p value");
-    assert!((0.5..=1.0).contains(&p), "p = {p}");
+    // Two pairs: the exact two-sided signed-rank p value could not go below 0.5, so none is
+    // given (the p values themselves are checked in the unit tests of the pairing).
+    assert_eq!((cmp.pairs, cmp.p_value), (2, None));
+    assert!(cmp.median_difference_ns.is_some());
+    assert!(
+        cmp.note.as_deref().is_some_and(|n| n.contains(&control::experiment::MIN_PAIRS.to_string())),
+        "{:?}",
+        cmp.note
+    );
 }
 
 #[test]

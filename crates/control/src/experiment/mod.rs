@@ -16,6 +16,7 @@
 
 mod csv;
 mod experiments;
+mod pairing;
 mod run;
 mod scene;
 pub mod sponge_mesh;
@@ -24,17 +25,19 @@ mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
+pub use pairing::MIN_PAIRS;
 pub use run::{
     Controller, LoopObserver, LoopOptions, ObserverFactory, Row, Run, RunKey, RunMetrics, Safety, SinusoidResponse,
 };
 pub use scene::{
-    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, Scene, SpongeShape, SpongeSpec, Surface,
-    THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE, build_scene, build_scene_with, compliant_insertion_gains,
+    ArmSetup, Body, CYLINDER_TILT, PATH_CENTRE, RCM_ABOVE_SURFACE, SURFACE_SPONGE_RCM_ABOVE, Scene, SpongeShape,
+    SpongeSpec, Surface, THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE, WORK_AREA, build_scene, build_scene_with,
+    compliant_insertion_gains,
 };
-pub use summary::{Comparison, ConditionSummary, Summary, summarize};
+pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
-    THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
+    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;

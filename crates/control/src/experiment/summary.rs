@@ -1,8 +1,8 @@
 //! Per-condition summaries of runs and the paired Wilcoxon comparisons between conditions.
 
+use super::pairing::{Series, compare_series};
 use super::run::{Controller, Run};
 use super::scene::Body;
-use crate::stats::{WilcoxonOptions, wilcoxon_paired};
 use serde::Serialize;
 
 /// Summary of the runs of one condition (experiment × body × controller [× frequency]).
@@ -18,34 +18,39 @@ pub struct ConditionSummary {
     pub controller: Controller,
     /// Sinusoid frequency (Hz).
     pub frequency_hz: Option<f64>,
-    /// Runs in the condition.
+    /// Runs in the condition, completed or not.
     pub runs: usize,
-    /// ∫|F − F*| dt of each run with metrics, by run index (N·s).
+    /// Runs that ran to the end with metrics: the only ones in the error statistics below.
+    pub completed: usize,
+    /// Run indices of the completed runs, in the order of `error_integral_Ns` and
+    /// `raw_error_integral_Ns`: comparisons pair run k with run k of the other condition.
+    pub completed_runs: Vec<usize>,
+    /// ∫|F − F*| dt of each completed run, by run index (N·s).
     #[serde(rename = "error_integral_Ns")]
     pub error_integral_ns: Vec<f64>,
-    /// Mean over runs of the per-run mean |F − F*| (N).
+    /// Mean over completed runs of the per-run mean |F − F*| (N).
     #[serde(rename = "mean_abs_error_N")]
     pub mean_abs_error_n: Option<f64>,
-    /// Root of the mean over runs of the per-run mean square error (N).
+    /// Root of the mean over completed runs of the per-run mean square error (N).
     #[serde(rename = "rms_error_N")]
     pub rms_error_n: Option<f64>,
-    /// Largest |F − F*| over all runs (N).
+    /// Largest |F − F*| over the completed runs (N).
     #[serde(rename = "max_abs_error_N")]
     pub max_abs_error_n: Option<f64>,
-    /// ∫|F_raw − F*| dt of each run, the unfiltered sensor force (N·s).
+    /// ∫|F_raw − F*| dt of each completed run, the unfiltered sensor force (N·s).
     #[serde(rename = "raw_error_integral_Ns")]
     pub raw_error_integral_ns: Vec<f64>,
-    /// Mean over runs of the per-run mean |F_raw − F*| (N).
+    /// Mean over completed runs of the per-run mean |F_raw − F*| (N).
     #[serde(rename = "raw_mean_abs_error_N")]
     pub raw_mean_abs_error_n: Option<f64>,
-    /// Largest ground-truth contact force over all runs (N).
+    /// Largest ground-truth contact force over all runs, aborted ones included (N).
     #[serde(rename = "max_contact_force_N")]
     pub max_contact_force_n: f64,
-    /// Deepest ball bottom below the local surface over all runs (m).
+    /// Deepest ball bottom below the local surface over all runs, aborted ones included (m).
     pub max_penetration_m: f64,
-    /// Mean gain of the force response (sinusoid only).
+    /// Mean gain of the force response over completed runs (sinusoid only).
     pub gain: Option<f64>,
-    /// Mean phase lag of the force response (rad, sinusoid only).
+    /// Mean phase lag of the force response over completed runs (rad, sinusoid only).
     pub phase_lag_rad: Option<f64>,
     /// Runs whose contact force exceeded the limit.
     pub force_limit_exceeded: usize,
@@ -70,8 +75,10 @@ pub struct Comparison {
     /// Median over pairs of a's error integral minus b's (N·s); negative: a is better.
     #[serde(rename = "median_difference_Ns")]
     pub median_difference_ns: Option<f64>,
-    /// Two-sided Wilcoxon signed-rank p value, if computable.
+    /// Two-sided Wilcoxon signed-rank p value over the pairs, if computable.
     pub p_value: Option<f64>,
+    /// Pairs used: the run indices both conditions completed.
+    pub pairs: usize,
     /// Why no p value, if none.
     pub note: Option<String>,
 }
@@ -94,6 +101,11 @@ fn key(run: &Run) -> String {
     }
 }
 
+/// Whether `run` ran to its end with metrics of both forces: the runs statistics use.
+pub fn is_completed(run: &Run) -> bool {
+    run.aborted.is_none() && run.metrics.is_some() && run.raw_metrics.is_some()
+}
+
 fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     (n > 0).then(|| sum / n as f64)
@@ -113,9 +125,12 @@ pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
         .map(|k| {
             let group: Vec<&Run> = runs.iter().filter(|r| &key(r) == k).collect();
             let first = group[0];
-            let metrics: Vec<_> = group.iter().filter_map(|r| r.metrics.as_ref()).collect();
-            let raw: Vec<_> = group.iter().filter_map(|r| r.raw_metrics.as_ref()).collect();
-            let responses: Vec<_> = group.iter().filter_map(|r| r.response.as_ref()).collect();
+            // A run that stopped early has metrics up to where it stopped: a shorter, easier
+            // or harder stretch than the others', so it must not count.
+            let completed: Vec<&Run> = group.iter().copied().filter(|r| is_completed(r)).collect();
+            let metrics: Vec<_> = completed.iter().filter_map(|r| r.metrics.as_ref()).collect();
+            let raw: Vec<_> = completed.iter().filter_map(|r| r.raw_metrics.as_ref()).collect();
+            let responses: Vec<_> = completed.iter().filter_map(|r| r.response.as_ref()).collect();
             ConditionSummary {
                 condition: k.clone(),
                 experiment: first.experiment,
@@ -123,6 +138,8 @@ pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
                 controller: first.controller,
                 frequency_hz: first.frequency_hz,
                 runs: group.len(),
+                completed: completed.len(),
+                completed_runs: completed.iter().map(|r| r.index).collect(),
                 error_integral_ns: metrics.iter().map(|m| m.integral_abs_error).collect(),
                 mean_abs_error_n: mean(metrics.iter().map(|m| m.mean_abs_error)),
                 rms_error_n: mean(metrics.iter().map(|m| m.rms_error * m.rms_error)).map(f64::sqrt),
@@ -175,33 +192,82 @@ enum Force {
 }
 
 fn compare(a: &ConditionSummary, b: &ConditionSummary, force: Force) -> Comparison {
-    match force {
-        Force::Filtered => {
-            compare_series(&a.condition, &b.condition, &a.error_integral_ns, &b.error_integral_ns, "filtered")
-        }
-        Force::Raw => {
-            compare_series(&a.condition, &b.condition, &a.raw_error_integral_ns, &b.raw_error_integral_ns, "raw")
-        }
-    }
+    let (x, y, name) = match force {
+        Force::Filtered => (&a.error_integral_ns, &b.error_integral_ns, "filtered"),
+        Force::Raw => (&a.raw_error_integral_ns, &b.raw_error_integral_ns, "raw"),
+    };
+    compare_series(
+        &a.condition,
+        &b.condition,
+        Series { runs: &a.completed_runs, values: x },
+        Series { runs: &b.completed_runs, values: y },
+        name,
+    )
 }
 
-/// Paired two-sided Wilcoxon of `x` (condition `a`) against `y` (condition `b`).
-pub(crate) fn compare_series(a: &str, b: &str, x: &[f64], y: &[f64], force: &'static str) -> Comparison {
-    let (p_value, note) = if x.is_empty() || y.is_empty() {
-        (None, Some(format!("no completed runs to pair ({} vs {})", x.len(), y.len())))
-    } else if x.len() != y.len() {
-        (None, Some(format!("conditions have different numbers of completed runs ({} vs {})", x.len(), y.len())))
-    } else {
-        match wilcoxon_paired(x, y, &WilcoxonOptions::default()) {
-            Ok(r) => (Some(r.p_value), None),
-            Err(e) => (None, Some(e.to_string())),
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::TrackingMetrics;
+
+    fn run(controller: Controller, index: usize, error: f64, aborted: bool) -> Run {
+        let m = TrackingMetrics {
+            start_time: 0.0,
+            end_time: 1.0,
+            samples: 101,
+            integral_abs_error: error,
+            mean_abs_error: error,
+            rms_error: error,
+            max_abs_error: error,
+        };
+        Run {
+            experiment: "sliding",
+            body: Body::Sponge,
+            controller,
+            index,
+            seed: index as u64,
+            variation: String::new(),
+            frequency_hz: None,
+            rows: Vec::new(),
+            approach_reached_s: Some(0.0),
+            metrics: Some(m.clone()),
+            raw_metrics: Some(m),
+            response: None,
+            safety: Default::default(),
+            aborted: aborted.then(|| "at t = 3.00 s: inverse kinematics: unreachable".to_string()),
+            wall_s: 0.0,
         }
-    };
-    let median_difference_ns = (x.len() == y.len() && !x.is_empty()).then(|| {
-        let mut d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
-        d.sort_by(f64::total_cmp);
-        let n = d.len();
-        if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) }
-    });
-    Comparison { a: a.to_string(), b: b.to_string(), force, median_difference_ns, p_value, note }
+    }
+
+    #[test]
+    fn an_aborted_run_counts_in_runs_but_not_in_the_error_statistics() {
+        // Run 1 stopped early with a large error up to where it stopped.
+        let runs: Vec<Run> =
+            [0.1, 5.0, 0.3].iter().enumerate().map(|(k, &e)| run(Controller::ThesisCartesian, k, e, k == 1)).collect();
+        let c = &summarize("sliding", &runs).conditions[0];
+        assert_eq!((c.runs, c.completed, c.aborted), (3, 2, 1));
+        assert_eq!(c.completed_runs, vec![0, 2]);
+        assert_eq!(c.error_integral_ns, vec![0.1, 0.3]);
+        assert_eq!(c.raw_error_integral_ns, vec![0.1, 0.3]);
+        // Means of the two completed runs only (0.1 and 0.3, to f64 round-off).
+        assert!((c.mean_abs_error_n.unwrap() - 0.2).abs() < 1e-15, "{:?}", c.mean_abs_error_n);
+        assert!((c.rms_error_n.unwrap() - 0.05f64.sqrt()).abs() < 1e-15, "{:?}", c.rms_error_n);
+        assert_eq!(c.max_abs_error_n, Some(0.3));
+    }
+
+    #[test]
+    fn comparisons_pair_by_run_index_over_the_runs_both_completed() {
+        let n = 8;
+        // Joint errors 1.0 + k/10, Cartesian 0.01·(k + 1) lower in every run; Cartesian run 5
+        // aborted. Paired by position, run 6 of one would meet run 5 of the other.
+        let mut runs: Vec<Run> = (0..n)
+            .map(|k| run(Controller::ThesisCartesian, k, 1.0 + 0.1 * k as f64 - 0.01 * (k + 1) as f64, k == 5))
+            .collect();
+        runs.extend((0..n).map(|k| run(Controller::ThesisJoint, k, 1.0 + 0.1 * k as f64, false)));
+        let s = summarize("sliding", &runs);
+        let c = &s.comparisons[0];
+        assert_eq!(c.pairs, n - 1);
+        // Seven negative differences: W⁺ = 0, the exact two-sided p 2/2⁷ (scipy: 0.015625).
+        assert_eq!(c.p_value, Some(0.015625));
+    }
 }

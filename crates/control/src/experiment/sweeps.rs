@@ -16,9 +16,10 @@
 
 use super::ExperimentError;
 use super::experiments::{SlidingOptions, sliding};
+use super::pairing::{Series, compare_series};
 use super::run::{Controller, Run};
 use super::scene::{Body, SpongeSpec};
-use super::summary::{Comparison, ConditionSummary, summarize};
+use super::summary::{Comparison, ConditionSummary, is_completed, summarize};
 use serde::Serialize;
 use sim_core::model::RigidContact;
 
@@ -41,6 +42,10 @@ pub struct StiffnessSweepOptions {
 pub const THESIS_COARSE: [usize; 3] = [9, 9, 5];
 /// Surface grid of the refined sponge: every spacing halved (7.7 cm × 5.3 cm).
 pub const THESIS_REFINED: [usize; 3] = [17, 17, 9];
+/// kMT of the thesis's "refined" sponge file, `sponge_moreV.yaml`: 10× the 0.0001 of
+/// `sponge_default.yaml` (the files differ only in the mesh, this, the position and
+/// `ignore inter-collision`). The thesis's refined condition was stiffer in pose matching too.
+pub const THESIS_MOREV_K_MT: f64 = 0.001;
 
 impl Default for StiffnessSweepOptions {
     fn default() -> Self {
@@ -78,6 +83,10 @@ pub struct SurfaceMeshSweepOptions {
     /// Surface grid node counts of the thesis-like sponge, coarse to fine. Default
     /// [`THESIS_COARSE`], [`THESIS_REFINED`].
     pub counts: Vec<[usize; 3]>,
+    /// Further conditions: a surface grid at another kMT. Default [`THESIS_REFINED`] at
+    /// [`THESIS_MOREV_K_MT`], the thesis's refined condition as its file set it (finer *and*
+    /// 10× the pose matching), beside the same-material refined grid of `counts`.
+    pub k_mt_variants: Vec<([usize; 3], f64)>,
     /// How the sponge meets the probe and the table. Default node contact, as
     /// [`SpongeSpec::thesis_surface`]; [`RigidContact::Clusters`] is the thesis files' Bullet
     /// cluster contact (`flags: 18`, `clusters: 0`).
@@ -89,8 +98,20 @@ impl Default for SurfaceMeshSweepOptions {
         Self {
             sliding: SlidingOptions::default(),
             counts: vec![THESIS_COARSE, THESIS_REFINED],
+            k_mt_variants: vec![(THESIS_REFINED, THESIS_MOREV_K_MT)],
             rigid_contact: RigidContact::Nodes,
         }
+    }
+}
+
+/// A surface grid's name in a sweep (also a folder name), e.g. "17x17x9", with its kMT when
+/// it is not the thesis sponge's: "17x17x9-kMT0.001-moreV" at the thesis refined file's value.
+fn surface_name(counts: [usize; 3], k_mt: Option<f64>) -> String {
+    let grid = format!("{}x{}x{}", counts[0], counts[1], counts[2]);
+    match k_mt {
+        None => grid,
+        Some(k) if k == THESIS_MOREV_K_MT => format!("{grid}-kMT{k}-moreV"),
+        Some(k) => format!("{grid}-kMT{k}"),
     }
 }
 
@@ -103,9 +124,11 @@ pub struct SweepCondition {
     pub value: String,
     /// The usual per-condition summary; its `condition` key is `<experiment>/<parameter>=<value>`.
     pub summary: ConditionSummary,
-    /// [`force_roughness`] of each run with an approach, by run index (N).
+    /// [`force_roughness`] of each completed run, by run index (N).
     #[serde(rename = "force_roughness_N")]
     pub force_roughness_n: Vec<f64>,
+    /// Run index of each value of `force_roughness_N`.
+    pub force_roughness_runs: Vec<usize>,
     /// Mean of `force_roughness_n` (N).
     #[serde(rename = "mean_force_roughness_N")]
     pub mean_force_roughness_n: Option<f64>,
@@ -196,17 +219,18 @@ pub fn surface_mesh_sweep(
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ExperimentError> {
     let max = super::sponge_mesh::MAX_COUNT;
-    if options.counts.is_empty() || options.counts.iter().flatten().any(|&n| !(2..=max).contains(&n)) {
+    let grids = options.counts.iter().chain(options.k_mt_variants.iter().map(|(c, _)| c));
+    if options.counts.is_empty() || grids.flatten().any(|&n| !(2..=max).contains(&n)) {
         return Err(ExperimentError::invalid("counts", format!("need at least one mesh, each count in 2..={max}")));
     }
-    let specs = options
-        .counts
-        .iter()
-        .map(|&counts| {
-            let spec = SpongeSpec { rigid_contact: options.rigid_contact, ..SpongeSpec::thesis_surface(counts) };
-            ("surface", format!("{}x{}x{}", counts[0], counts[1], counts[2]), spec)
-        })
-        .collect();
+    check_unit("k_mt_variants", &options.k_mt_variants.iter().map(|(_, k)| *k).collect::<Vec<_>>())?;
+    let spec = |counts| SpongeSpec { rigid_contact: options.rigid_contact, ..SpongeSpec::thesis_surface(counts) };
+    let mut specs: Vec<_> = options.counts.iter().map(|&c| ("surface", surface_name(c, None), spec(c))).collect();
+    for &(counts, k_mt) in &options.k_mt_variants {
+        let mut s = spec(counts);
+        s.material.k_mt = k_mt;
+        specs.push(("surface", surface_name(counts, Some(k_mt)), s));
+    }
     run_sweep("surface-mesh-sweep", &options.sliding, specs, progress)
 }
 
@@ -236,32 +260,36 @@ fn run_sweep(
             .next()
             .ok_or_else(|| ExperimentError::invalid("runs", "a sweep condition produced no runs"))?;
         summary.condition = name;
-        let force_roughness_n: Vec<f64> = runs.iter().filter_map(force_roughness).collect();
+        // Only completed runs: a run stopped early is smooth or rough over a different stretch.
+        let (force_roughness_runs, force_roughness_n): (Vec<usize>, Vec<f64>) =
+            runs.iter().filter(|r| is_completed(r)).filter_map(|r| force_roughness(r).map(|v| (r.index, v))).unzip();
         let mean_force_roughness_n = mean(&force_roughness_n);
-        conditions.push(SweepCondition { parameter, value, summary, force_roughness_n, mean_force_roughness_n, runs });
+        conditions.push(SweepCondition {
+            parameter,
+            value,
+            summary,
+            force_roughness_n,
+            force_roughness_runs,
+            mean_force_roughness_n,
+            runs,
+        });
     }
     let mut comparisons = Vec::new();
     let mut roughness_comparisons = Vec::new();
     for (i, a) in conditions.iter().enumerate() {
         for b in conditions.iter().skip(i + 1).filter(|b| b.parameter == a.parameter) {
-            comparisons.push(compare(
-                &a.summary.condition,
-                &b.summary.condition,
-                &a.summary.error_integral_ns,
-                &b.summary.error_integral_ns,
-            ));
-            roughness_comparisons.push(compare(
-                &a.summary.condition,
-                &b.summary.condition,
-                &a.force_roughness_n,
-                &b.force_roughness_n,
-            ));
+            let (ka, kb) = (&a.summary.condition, &b.summary.condition);
+            comparisons.push(compare_series(ka, kb, errors(a), errors(b), "filtered"));
+            roughness_comparisons.push(compare_series(ka, kb, roughness(a), roughness(b), "filtered"));
         }
     }
     Ok(SweepResult { experiment, conditions, comparisons, roughness_comparisons })
 }
 
-/// Paired two-sided Wilcoxon of `x` against `y` (both from the filtered force).
-fn compare(a: &str, b: &str, x: &[f64], y: &[f64]) -> Comparison {
-    super::summary::compare_series(a, b, x, y, "filtered")
+fn errors(c: &SweepCondition) -> Series<'_> {
+    Series { runs: &c.summary.completed_runs, values: &c.summary.error_integral_ns }
+}
+
+fn roughness(c: &SweepCondition) -> Series<'_> {
+    Series { runs: &c.force_roughness_runs, values: &c.force_roughness_n }
 }

@@ -6,7 +6,7 @@ use super::thesis::{
     THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_SINUSOID,
     THESIS_SLIDING, THESIS_SWEEP_SPONGE,
 };
-use crate::experiment::{Body, Comparison, ConditionSummary, Controller, SweepResult};
+use crate::experiment::{Body, Comparison, ConditionSummary, Controller, MIN_PAIRS, SweepResult};
 use std::fmt::Write;
 
 fn n(v: Option<f64>) -> String {
@@ -31,6 +31,11 @@ fn p_cell(c: Option<&Comparison>) -> String {
         Some(Comparison { note: Some(note), .. }) => format!("— ({note})"),
         _ => "—".to_string(),
     }
+}
+
+/// Completed runs of all: only these enter the error statistics.
+fn completed(c: &ConditionSummary) -> String {
+    format!("{}/{}", c.completed, c.runs)
 }
 
 fn safety(c: &ConditionSummary) -> String {
@@ -58,7 +63,9 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         "Metrics are over the rows after the approach reached its target. Errors are \\|F − F*\\| of the \
          filtered (N = 10 moving average) world-z force. p values: two-sided paired Wilcoxon signed-rank \
          on the per-run ∫\\|F − F*\\| dt (run k of every condition follows the same seeded path). \
-         Safety = aborted/penetrated/force-limit runs.\n"
+         Only runs that completed enter a condition's error statistics; a comparison pairs run k with run \
+         k over the k both conditions completed, and gives no p value below {MIN_PAIRS} pairs. \
+         Safety = aborted/penetrated/force-limit runs, over all runs.\n"
     );
 
     safety_section(&mut s, r);
@@ -156,8 +163,11 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         s,
         "On the thesis-like hollow sponge ({THESIS_SWEEP_SPONGE}), settled alone on the table for 4 s \
          (it sags 7 cm at kLST 0.7, 18 cm at 0.08, 23 cm at 0.008); each run starts from that shape \
-         with the ball 2 mm above the settled top. An aborted run is an approach that did not reach \
-         2 N within its 8 cm of travel.\n"
+         with the ball 2 mm above the settled top and the RCM {rcm} m above the lowest settled top \
+         along the path, so the probe can follow the softest sponge down (2 N takes 10 cm of \
+         indentation at kLST 0.008). An aborted run is an approach that did not reach 2 N within \
+         the insertion's reach, or a target out of reach while sliding.\n",
+        rcm = crate::experiment::SURFACE_SPONGE_RCM_ABOVE
     );
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
@@ -174,6 +184,19 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         crate::experiment::THESIS_SPONGE_MASS
     );
     mesh_table(&mut s, &r.surface_mesh, "surface grid");
+    let _ = writeln!(
+        s,
+        "\n`-kMT{}-moreV`: the grid at the kMT of the thesis's refined file `sponge_moreV.yaml`, 10× \
+         `sponge_default.yaml`'s, everything else as the coarse sponge: the thesis's refined condition \
+         as its files set it. The same grid without the suffix keeps every parameter of the coarse one. \
+         Bullet-style link stiffness scales with node mass, so at the same parameters the finer grid \
+         of the same 10 kg is softer and sags more.\n",
+        crate::experiment::THESIS_MOREV_K_MT
+    );
+    let _ = writeln!(s, "Smoothness against the coarse mesh (thesis: the refined mesh is smoother):\n");
+    for line in super::mesh_trend::mesh_trend(&r.surface_mesh) {
+        let _ = writeln!(s, "- {line}");
+    }
     let _ = writeln!(s, "\n{THESIS_MESH_FILES}");
 
     if !r.mesh.conditions.is_empty() {
@@ -197,14 +220,15 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
 fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
     let _ = writeln!(
         s,
-        "| {what} | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {what} | completed | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for c in &sweep.conditions {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             c.value,
+            completed(&c.summary),
             n(c.summary.mean_abs_error_n),
             n(c.summary.max_abs_error_n),
             n(mean(&c.summary.error_integral_ns)),
@@ -212,10 +236,18 @@ fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
             safety(&c.summary)
         );
     }
-    let _ = writeln!(s, "\n| pair | p (∫\\|F − F*\\| dt) | p (RMS ΔF) |");
-    let _ = writeln!(s, "|---|---|---|");
+    let _ = writeln!(s, "\n| pair | pairs | p (∫\\|F − F*\\| dt) | p (RMS ΔF) |");
+    let _ = writeln!(s, "|---|---|---|---|");
     for (a, b) in sweep.comparisons.iter().zip(&sweep.roughness_comparisons) {
-        let _ = writeln!(s, "| {} vs {} | {} | {} |", short(&a.a), short(&a.b), p_cell(Some(a)), p_cell(Some(b)));
+        let _ = writeln!(
+            s,
+            "| {} vs {} | {} | {} | {} |",
+            short(&a.a),
+            short(&a.b),
+            a.pairs,
+            p_cell(Some(a)),
+            p_cell(Some(b))
+        );
     }
 }
 
@@ -232,9 +264,9 @@ fn sweep_table(
 ) {
     let _ = writeln!(
         s,
-        "| {parameter} | mean \\|F − F*\\| (N) | thesis | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {parameter} | completed | mean \\|F − F*\\| (N) | thesis | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     let conditions: Vec<_> = sweep.conditions.iter().filter(|c| c.parameter == parameter).collect();
     let value_of = |v: &str| v.parse::<f64>().ok();
     for c in &conditions {
@@ -243,8 +275,9 @@ fn sweep_table(
             .map_or("—".to_string(), |(_, e)| format!("{e:.2}"));
         let _ = writeln!(
             s,
-            "| {} | {} | {t} | {} | {} | {} |",
+            "| {} | {} | {} | {t} | {} | {} | {} |",
             c.value,
+            completed(&c.summary),
             n(c.summary.mean_abs_error_n),
             n(mean(&c.summary.error_integral_ns)),
             p(c.mean_force_roughness_n),
@@ -253,10 +286,10 @@ fn sweep_table(
     }
     let _ = writeln!(
         s,
-        "\n| {parameter} pair | p (ours) | p (thesis, Table G.{}) |",
+        "\n| {parameter} pair | pairs | p (ours) | p (thesis, Table G.{}) |",
         if parameter == "kLST" { 2 } else { 3 }
     );
-    let _ = writeln!(s, "|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|");
     for cmp in sweep.comparisons.iter().filter(|c| conditions.iter().any(|x| x.summary.condition == c.a)) {
         let (a, b) = (short(&cmp.a), short(&cmp.b));
         let va = a.split('=').nth(1).and_then(|v| v.parse::<f64>().ok());
@@ -268,7 +301,7 @@ fn sweep_table(
                 .map_or("—".to_string(), |(_, _, p)| format!("{p:.4}")),
             _ => "—".to_string(),
         };
-        let _ = writeln!(s, "| {a} vs {b} | {} | {tp} |", p_cell(Some(cmp)));
+        let _ = writeln!(s, "| {a} vs {b} | {} | {} | {tp} |", cmp.pairs, p_cell(Some(cmp)));
     }
     let _ = writeln!(s);
 }
