@@ -84,15 +84,17 @@ fn sweep_conditions_never_exceed_6n_nor_penetrate() {
     conditions.extend(surface_mesh_sweep(&surface, &|| {}).unwrap().conditions);
     conditions.extend(mesh_sweep(&lattice, &|| {}).unwrap().conditions);
     conditions.extend(stiffness_sweep(&soft_lattice, &|| {}).unwrap().conditions);
-    assert_eq!(conditions.len(), 6 + 2 + 2 + 2);
+    assert_eq!(conditions.len(), 6 + 3 + 2 + 2);
     conditions.iter().for_each(describe);
     let runs: Vec<&Run> = conditions.iter().flat_map(|c| &c.runs).collect();
     for run in &runs {
         let what = format!("{} run {} ({})", run.experiment, run.index, run.variation);
         assert_within_limits(run, &what);
     }
-    // The thesis's own stiff conditions carry the probe: kLST 0.8 and every kMT >= 0.0005.
-    for c in conditions[..6].iter().filter(|c| (c.parameter == "kLST" && c.value == "0.8") || c.parameter == "kMT") {
+    // Every thesis-like sponge condition carries the probe along the whole thesis path: kLST
+    // 0.008 within the insertion's reach (10 cm down), the refined grids without the target
+    // leaving the reach while sliding (the RCM stands over the lowest settled top).
+    for c in &conditions[..9] {
         assert!(c.runs.iter().all(|r| r.aborted.is_none()), "{} = {} aborted", c.parameter, c.value);
     }
 }

@@ -299,7 +299,10 @@ fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::
     } else {
         let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..Default::default() };
         let lattice = MeshSweepOptions { sliding, ..Default::default() };
-        let bar = progress_bar((surface.counts.len() + lattice.counts.len()) * runs, args.name.name());
+        let bar = progress_bar(
+            (surface.counts.len() + surface.k_mt_variants.len() + lattice.counts.len()) * runs,
+            args.name.name(),
+        );
         let surface = experiment::surface_mesh_sweep(&surface, &|| bar.inc(1));
         let lattice = experiment::mesh_sweep(&lattice, &|| bar.inc(1));
         bar.finish_and_clear();

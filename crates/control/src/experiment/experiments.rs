@@ -342,7 +342,11 @@ fn approach_phase(
         step: control.approach_step,
         initial_length: q3,
         // The last command may pass max_length by up to one step: keep that inside the limit.
-        max_length: (limits.max[2] - control.approach_step).min(q3 + 0.08),
+        // No travel cap short of the insertion's reach: the kLST 0.008 thesis-like sponge
+        // carries 2 N only 10 cm down (1.22 N at 6.5 cm, still rising 0.25 N/cm), past the
+        // 8 cm an earlier cap allowed. The supervisor's indentation limit and the approach
+        // timeout still stop a body that carries nothing.
+        max_length: limits.max[2] - control.approach_step,
         min_length: Some(limits.min[2]),
         target_force: target,
         tolerance: control.approach_tolerance,

@@ -19,6 +19,20 @@ pub const PATH_CENTRE: [f64; 2] = [-0.005, 0.025];
 /// Height of the RCM above the body's nominal top (m): the ball then works 0.15–0.20 m from
 /// the RCM, inside the probe PSM's 0.0244–0.2644 m reach for every waypoint ±1 cm.
 pub const RCM_ABOVE_SURFACE: f64 = 0.16;
+/// Height of the RCM above the *lowest* settled top of the thesis-like hollow sponge over
+/// [`WORK_AREA`] (m). That sponge is the softest body: 2 N took the ball up to 10.0 cm below its
+/// start on the kLST 0.008 sponge and 9.3 cm on the refined 17 × 17 × 9 grid (measured, thesis
+/// path, 3 runs each), plus the ~1 cm servo deflection the command leads the tip by. Within
+/// 0.105 m of the RCM's axis (waypoints ±1 cm) the 0.2644 m reach ends 0.2427 m below the RCM,
+/// so 0.11 + 0.113 leaves 2 cm; at [`RCM_ABOVE_SURFACE`] the refined runs left the reach
+/// sliding at 7.7 cm of depth and the kLST 0.008 approach had 10 cm at most. The start, ≥ 0.10 m
+/// from the RCM, stays far from the 0.0244 m inner limit.
+pub const SURFACE_SPONGE_RCM_ABOVE: f64 = 0.11;
+/// Where the thesis path runs (base-frame x range, y range, m): its five waypoints' bounding
+/// box grown by the sliding experiments' default ±1 cm path offset. The RCM is placed over the
+/// lowest point of a sagged sponge's top in it, not only over the start point (the refined
+/// grid's settled top undulates by 2.1 cm in it).
+pub const WORK_AREA: [[f64; 2]; 2] = [[-0.09, 0.08], [-0.04, 0.09]];
 /// Tilt of the cylinder's top about the world x axis (rad): "slightly rotated" Cyl02; 3° makes
 /// the top rise 6.8 mm over the path's 13 cm extent in y.
 pub const CYLINDER_TILT: f64 = 3.0 * std::f64::consts::PI / 180.0;
@@ -310,10 +324,10 @@ pub fn build_scene_with(
     let mut b = ModelBuilder::new();
     // The thesis-like hollow sponge sags under its own weight, by 7 cm (kLST 0.7) to 23 cm
     // (kLST 0.008) on the 9 × 9 × 5 grid: it is settled alone on the table, and the scene starts
-    // from that shape with the RCM `RCM_ABOVE_SURFACE` above the settled top under the start
-    // point, so the ball starts `gap` above the surface it is to touch, within the probe's
-    // reach, however far the sponge sagged (a start capped at 6 cm below the nominal top left
-    // the kLST 0.008 and 0.08 sponges and the refined grid out of the approach's reach).
+    // from that shape with the RCM `SURFACE_SPONGE_RCM_ABOVE` above the lowest settled top in
+    // the work area, so the ball starts `gap` above the surface it is to touch and can follow
+    // it down within the probe's reach, however far the sponge sagged (a start capped at 6 cm
+    // below the nominal top left the kLST 0.008 and 0.08 sponges out of the approach's reach).
     let settled = match (body, sponge.shape) {
         (Body::Sponge, SpongeShape::ThesisSurface) => {
             let [x, y] = setup.start_xy.unwrap_or([0.0, 0.0]);
@@ -321,8 +335,12 @@ pub fn build_scene_with(
         }
         _ => None,
     };
-    let drop = settled.as_ref().map_or(0.0, |s| s.drop);
-    let base = PsmBase::new(Isometry3::translation(0.0, 0.0, body.top_z(sponge) - drop + RCM_ABOVE_SURFACE));
+    // World heights of the RCM and of the top under the start point.
+    let (rcm_z, start_top) = match &settled {
+        Some(s) => (s.lowest + SURFACE_SPONGE_RCM_ABOVE, s.start_top),
+        None => (body.top_z(sponge) + RCM_ABOVE_SURFACE, body.top_z(sponge)),
+    };
+    let base = PsmBase::new(Isometry3::translation(0.0, 0.0, rcm_z));
     let [cx, cy] = PATH_CENTRE;
     let top = body.top_z(sponge);
     let surface = match body {
@@ -383,8 +401,7 @@ pub fn build_scene_with(
             Surface::Nodes { soft, nodes, spacing: CLOTH_SIZE / (CLOTH_NODES - 1) as f64 }
         }
     };
-    // The base already sits above the settled surface: the arm starts `gap` above it.
-    let initial_q = initial_joints(body, setup, 0.0)?;
+    let initial_q = initial_joints(body, setup, rcm_z - start_top)?;
     let settle_s = 0.0;
     let arm = ProbePsmBuilder::new(base).initial_q(initial_q).gains(setup.gains).add_to(&mut b)?;
     let model = b.build()?;
@@ -437,12 +454,19 @@ fn add_surface_sponge(
 struct SettledSponge {
     /// Node positions (m, world).
     positions: Vec<Vector>,
-    /// How far (m) its top under the start point lies below the nominal top.
-    drop: f64,
+    /// World height (m) of its top under the start point.
+    start_top: f64,
+    /// World height (m) of the lowest point of its top over [`WORK_AREA`] and the start point.
+    lowest: f64,
 }
 
-/// Lets the surface sponge settle `seconds` on the table alone; `at` is the world (x, y) where
-/// the drop of its top is measured.
+/// Grid step (m) at which the settled top is searched for its lowest point: a quarter of the
+/// finest grid's 7.7 cm spacing at most, so no top node's dip is stepped over by more than
+/// 2.5 mm of its triangles' slope (< 1 mm of height at their < 20° tilt).
+const WORK_AREA_STEP: f64 = 0.005;
+
+/// Lets the surface sponge settle `seconds` on the table alone; `at` is the world (x, y) of
+/// the start point.
 fn settle_surface_sponge(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Result<SettledSponge, ExperimentError> {
     let mut b = ModelBuilder::new();
     add_table(&mut b, sponge);
@@ -453,11 +477,18 @@ fn settle_surface_sponge(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Resul
     for _ in 0..(seconds / model.dt()).round() as usize {
         step(&model, &mut state)?;
     }
-    let drop = surface.height_under(&state, at).map_or(0.0, |z| size.z - z);
+    let height = |x: f64, y: f64| surface.height_under(&state, Vector::new(x, y, 0.0));
+    let start_top = height(at.x, at.y).unwrap_or(size.z);
+    let [[x0, x1], [y0, y1]] = WORK_AREA;
+    let (nx, ny) = (((x1 - x0) / WORK_AREA_STEP).round() as usize, ((y1 - y0) / WORK_AREA_STEP).round() as usize);
+    let lowest = (0..=nx)
+        .flat_map(|i| (0..=ny).map(move |j| (x0 + i as f64 * WORK_AREA_STEP, y0 + j as f64 * WORK_AREA_STEP)))
+        .filter_map(|(x, y)| height(x, y))
+        .fold(start_top, f64::min);
     let Surface::Mesh { soft, .. } = surface else {
         return Err(ExperimentError::invalid("sponge.shape", "the surface sponge has a mesh surface"));
     };
-    Ok(SettledSponge { positions: state.soft_body(soft).positions.clone(), drop })
+    Ok(SettledSponge { positions: state.soft_body(soft).positions.clone(), start_top, lowest })
 }
 
 fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
@@ -465,18 +496,19 @@ fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
     nodes.iter().enumerate().filter(|(_, n)| n.z >= top - 1e-6).map(|(i, _)| i).collect()
 }
 
-/// Height (base frame) of the surface under base-frame (x, y), `drop` below the nominal one.
-fn nominal_surface_z(body: Body, _x: f64, y: f64, drop: f64) -> f64 {
+/// Height (base frame) of the surface under base-frame (x, y) of a body whose top under the
+/// start point (the cylinder: under its centre) lies `rcm_above` below the RCM.
+fn nominal_surface_z(body: Body, _x: f64, y: f64, rcm_above: f64) -> f64 {
     let tilt = if body == Body::Cylinder { CYLINDER_TILT.tan() * (y - PATH_CENTRE[1]) } else { 0.0 };
-    -RCM_ABOVE_SURFACE + tilt - drop
+    -rcm_above + tilt
 }
 
-fn initial_joints(body: Body, setup: &ArmSetup, drop: f64) -> Result<[f64; 3], ExperimentError> {
+fn initial_joints(body: Body, setup: &ArmSetup, rcm_above: f64) -> Result<[f64; 3], ExperimentError> {
     let probe = ProbePsm::new();
     match setup.start_xy {
         Some([x, y]) => {
             // Ball centre one radius plus the gap above the surface, on the way down the shaft.
-            let contact = Point3::new(x, y, nominal_surface_z(body, x, y, drop) + PROBE_RADIUS);
+            let contact = Point3::new(x, y, nominal_surface_z(body, x, y, rcm_above) + PROBE_RADIUS);
             let direction = contact.coords.normalize();
             let start = Point3::from(contact.coords - direction * setup.gap);
             Ok(probe.ik(&start)?)
@@ -487,7 +519,7 @@ fn initial_joints(body: Body, setup: &ArmSetup, drop: f64) -> Result<[f64; 3], E
             // Distance along the shaft at which the ball touches the nominal surface; the
             // tilted cylinder's height depends on y, so evaluate it once more where the first
             // guess lands (the tilt changes the height by < 1 mm over that correction).
-            let touch = |y: f64| (nominal_surface_z(body, 0.0, y, drop) + PROBE_RADIUS) / shaft.z;
+            let touch = |y: f64| (nominal_surface_z(body, 0.0, y, rcm_above) + PROBE_RADIUS) / shaft.z;
             let distance = touch(touch(PATH_CENTRE[1]) * shaft.y) - setup.gap;
             Ok([q1, q2, distance - psm::kinematics::probe::ball_distance(0.0)])
         }

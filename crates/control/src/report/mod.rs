@@ -9,6 +9,7 @@
 //! binary, so the output does not depend on the fonts of the machine.
 
 mod markdown;
+mod mesh_trend;
 mod plots;
 mod run_all;
 mod thesis;

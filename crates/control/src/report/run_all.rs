@@ -46,6 +46,9 @@ pub struct ReproduceOptions {
     pub mesh_counts: Vec<[usize; 3]>,
     /// Surface grids of the thesis-like sponge in the coarse-vs-refined mesh sweep.
     pub surface_mesh_counts: Vec<[usize; 3]>,
+    /// Surface grids of that sweep run at another kMT (default: the refined grid at
+    /// `sponge_moreV.yaml`'s kMT, see [`SurfaceMeshSweepOptions::k_mt_variants`]).
+    pub surface_mesh_k_mt: Vec<([usize; 3], f64)>,
     /// Runs per condition of the preview-vs-thesis comparisons and of the noisy sensor.
     pub extra_runs: usize,
     /// Sinusoid frequencies (Hz) at which the preview law and the thesis PI are paired.
@@ -66,6 +69,7 @@ impl Default for ReproduceOptions {
             control: LoopOptions::default(),
             mesh_counts: Vec::new(),
             surface_mesh_counts: SurfaceMeshSweepOptions::default().counts,
+            surface_mesh_k_mt: SurfaceMeshSweepOptions::default().k_mt_variants,
             extra_runs: DEFAULT_EXTRA_RUNS,
             preview_frequencies_hz: vec![5.0],
             // The realistic sensor: σ = 0.05 N per axis and 10 ms (10 physics steps)
@@ -85,7 +89,7 @@ impl ReproduceOptions {
             + bodies * self.frequencies_hz.len()
             + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
             + self.mesh_counts.len() * self.runs
-            + self.surface_mesh_counts.len() * self.runs
+            + (self.surface_mesh_counts.len() + self.surface_mesh_k_mt.len()) * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
     }
 
@@ -228,6 +232,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let surface_mesh_options = SurfaceMeshSweepOptions {
         sliding: sliding_options.clone(),
         counts: options.surface_mesh_counts.clone(),
+        k_mt_variants: options.surface_mesh_k_mt.clone(),
         ..SurfaceMeshSweepOptions::default()
     };
     let surface_mesh = experiment::surface_mesh_sweep(&surface_mesh_options, progress)?;
@@ -277,6 +282,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "rate_hz": o.control.rate_hz,
             "mesh_counts": o.mesh_counts,
             "surface_mesh_counts": o.surface_mesh_counts,
+            "surface_mesh_k_mt": o.surface_mesh_k_mt,
             "extra_runs": o.extra_runs,
             "preview_frequencies_hz": o.preview_frequencies_hz,
             "noisy_sensor": { "noise_std_N": o.noisy_sensor.noise_std, "latency_steps": o.noisy_sensor.latency_steps },
