@@ -38,6 +38,23 @@ fn completed(c: &ConditionSummary) -> String {
     format!("{}/{}", c.completed, c.runs)
 }
 
+/// `cell` followed by which side had the lower error integral (by the median paired
+/// difference): a two-sided p alone does not say which way a pair went.
+fn with_direction(cell: String, c: Option<&Comparison>, a: Option<&str>, a_name: &str, b_name: &str) -> String {
+    let (Some(c), Some(a)) = (c, a) else { return cell };
+    let Some(d) = c.median_difference_ns else { return cell };
+    // `median_difference_ns` is c.a minus c.b; flip it when the comparison lists b first.
+    let d = if c.a == a { d } else { -d };
+    let lower = if d < 0.0 {
+        a_name
+    } else if d > 0.0 {
+        b_name
+    } else {
+        return cell;
+    };
+    format!("{cell} ({lower} lower)")
+}
+
 fn safety(c: &ConditionSummary) -> String {
     format!("{}/{}/{}", c.aborted, c.penetrated, c.force_limit_exceeded)
 }
@@ -93,7 +110,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
             t.cartesian_n,
             n(joint.and_then(|c| c.mean_abs_error_n)),
             t.joint_n,
-            p_cell(cmp),
+            with_direction(p_cell(cmp), cmp, cart.map(|c| c.condition.as_str()), "Cartesian", "joint"),
             cart.map_or("—".into(), safety),
             joint.map_or("—".into(), safety),
         );
@@ -406,4 +423,36 @@ fn safety_section(s: &mut String, r: &Reproduction) {
         over.len(),
         if over.is_empty() { String::new() } else { format!(" ({})", over.join(", ")) }
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn comparison(a: &str, b: &str, median_difference_ns: f64) -> Comparison {
+        Comparison {
+            a: a.into(),
+            b: b.into(),
+            force: "filtered",
+            median_difference_ns: Some(median_difference_ns),
+            p_value: Some(0.002),
+            pairs: 10,
+            note: None,
+        }
+    }
+
+    #[test]
+    fn p_cells_name_the_side_with_the_lower_error_whichever_order_the_comparison_lists() {
+        let c = comparison("cart", "joint", 0.004);
+        assert_eq!(
+            with_direction("0.0020".into(), Some(&c), Some("cart"), "Cartesian", "joint"),
+            "0.0020 (joint lower)"
+        );
+        let swapped = comparison("joint", "cart", 0.004);
+        assert_eq!(
+            with_direction("0.0020".into(), Some(&swapped), Some("cart"), "Cartesian", "joint"),
+            "0.0020 (Cartesian lower)"
+        );
+        assert_eq!(with_direction("—".into(), None, Some("cart"), "Cartesian", "joint"), "—");
+    }
 }
