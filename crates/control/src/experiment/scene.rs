@@ -13,6 +13,7 @@ use serde::Serialize;
 use sim_core::model::RigidContact;
 use sim_core::prelude::*;
 use sim_core::scenes::PROBE_RADIUS;
+use std::sync::{Arc, Mutex};
 
 /// Centre (base frame x, y, m) of the bounding box of the thesis path's five waypoints.
 pub const PATH_CENTRE: [f64; 2] = [-0.005, 0.025];
@@ -473,11 +474,20 @@ fn settle_surface_sponge(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Resul
     let (min_corner, size) = sponge_corner(sponge);
     let surface = add_surface_sponge(&mut b, sponge, min_corner, size, None)?;
     let model = b.build()?;
-    let mut state = State::new(&model);
-    for _ in 0..(seconds / model.dt()).round() as usize {
-        step(&model, &mut state)?;
-    }
-    let height = |x: f64, y: f64| surface.height_under(&state, Vector::new(x, y, 0.0));
+    let Surface::Mesh { soft, triangles } = surface else {
+        return Err(ExperimentError::invalid("sponge.shape", "the surface sponge has a mesh surface"));
+    };
+    let positions = settled_shape(sponge, seconds, || {
+        let mut state = State::new(&model);
+        for _ in 0..(seconds / model.dt()).round() as usize {
+            step(&model, &mut state)?;
+        }
+        Ok(state.soft_body(soft).positions.clone())
+    })?;
+    // As `Surface::height_under` reads a mesh top, on the settled positions.
+    let height = |x: f64, y: f64| {
+        triangles.iter().filter_map(|&t| super::sponge_mesh::height_in_triangle(&positions, t, x, y)).reduce(f64::min)
+    };
     let start_top = height(at.x, at.y).unwrap_or(size.z);
     let [[x0, x1], [y0, y1]] = WORK_AREA;
     let (nx, ny) = (((x1 - x0) / WORK_AREA_STEP).round() as usize, ((y1 - y0) / WORK_AREA_STEP).round() as usize);
@@ -485,10 +495,52 @@ fn settle_surface_sponge(sponge: &SpongeSpec, at: Vector, seconds: f64) -> Resul
         .flat_map(|i| (0..=ny).map(move |j| (x0 + i as f64 * WORK_AREA_STEP, y0 + j as f64 * WORK_AREA_STEP)))
         .filter_map(|(x, y)| height(x, y))
         .fold(start_top, f64::min);
-    let Surface::Mesh { soft, .. } = surface else {
-        return Err(ExperimentError::invalid("sponge.shape", "the surface sponge has a mesh surface"));
+    Ok(SettledSponge { positions: positions.to_vec(), start_top, lowest })
+}
+
+/// A settled shape per sponge spec and settling time, shared by every run of a condition.
+type SettledShapeSlot = Arc<Mutex<Option<Arc<Vec<Vector>>>>>;
+
+/// Most settled shapes kept at once (the reproduce sweeps use 9 specs); beyond it the oldest
+/// is dropped and would be settled again if asked for.
+const SETTLED_SHAPES_KEPT: usize = 32;
+
+/// Node positions of `sponge` after settling `seconds` alone on its table: `settle` runs
+/// once per (spec, seconds) in this process and later runs reuse its result.
+///
+/// Why: every run of a Test 3 condition settled the same sponge on the same table for the
+/// same time, and a settle does not depend on the run (the start point only picks where the
+/// top is read afterwards), so repeating it gave the same positions bit for bit at 4 000 steps
+/// a run. A run that finds the shape being settled by another thread waits for it.
+fn settled_shape(
+    sponge: &SpongeSpec,
+    seconds: f64,
+    settle: impl FnOnce() -> Result<Vec<Vector>, ExperimentError>,
+) -> Result<Arc<Vec<Vector>>, ExperimentError> {
+    static SHAPES: Mutex<Vec<(SpongeSpec, u64, SettledShapeSlot)>> = Mutex::new(Vec::new());
+    let slot = {
+        // A panic while the list was locked cannot leave it half-updated (push/remove only).
+        let mut shapes = SHAPES.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        match shapes.iter().find(|(spec, s, _)| spec == sponge && *s == seconds.to_bits()) {
+            Some((_, _, slot)) => Arc::clone(slot),
+            None => {
+                if shapes.len() >= SETTLED_SHAPES_KEPT {
+                    shapes.remove(0);
+                }
+                let slot = SettledShapeSlot::default();
+                shapes.push((sponge.clone(), seconds.to_bits(), Arc::clone(&slot)));
+                slot
+            }
+        }
     };
-    Ok(SettledSponge { positions: state.soft_body(soft).positions.clone(), start_top, lowest })
+    let mut shape = slot.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(positions) = shape.as_ref() {
+        return Ok(Arc::clone(positions));
+    }
+    // A failed settle is not kept: the next run tries again and reports its own error.
+    let positions = Arc::new(settle()?);
+    *shape = Some(Arc::clone(&positions));
+    Ok(positions)
 }
 
 fn top_nodes(nodes: &[Vector], top: f64) -> Vec<usize> {
@@ -523,5 +575,62 @@ fn initial_joints(body: Body, setup: &ArmSetup, rcm_above: f64) -> Result<[f64; 
             let distance = touch(touch(PATH_CENTRE[1]) * shaft.y) - setup.gap;
             Ok([q1, q2, distance - psm::kinematics::probe::ball_distance(0.0)])
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small, quickly settled surface sponge: the cache must not care about the size.
+    fn small_surface_sponge() -> SpongeSpec {
+        SpongeSpec::thesis_surface([3, 3, 2])
+    }
+
+    #[test]
+    fn settled_sponge_reused_across_runs_is_bit_identical_to_settling_it_again() {
+        let sponge = small_surface_sponge();
+        let seconds = 0.05;
+        let first = settle_surface_sponge(&sponge, Vector::new(0.0, 0.0, 0.0), seconds).unwrap();
+        // Another start point: the shape comes from the cache, the start height is its own.
+        let second = settle_surface_sponge(&sponge, Vector::new(0.2, -0.1, 0.0), seconds).unwrap();
+        assert_eq!(first.positions, second.positions);
+        assert_eq!(first.lowest.to_bits(), second.lowest.to_bits(), "same work area, same shape");
+
+        // The same settle done here without the cache.
+        let mut b = ModelBuilder::new();
+        add_table(&mut b, &sponge);
+        let (min_corner, size) = sponge_corner(&sponge);
+        let Surface::Mesh { soft, .. } = add_surface_sponge(&mut b, &sponge, min_corner, size, None).unwrap() else {
+            panic!("mesh surface")
+        };
+        let model = b.build().unwrap();
+        let mut state = State::new(&model);
+        for _ in 0..(seconds / model.dt()).round() as usize {
+            step(&model, &mut state).unwrap();
+        }
+        let direct = &state.soft_body(soft).positions;
+        assert!(
+            direct
+                .iter()
+                .zip(&first.positions)
+                .all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits))
+        );
+        // It did settle: the nodes moved from their rest shape.
+        let rest = super::super::sponge_mesh::box_surface(min_corner, size, sponge.counts).unwrap().vertices;
+        assert!(rest.iter().zip(direct).any(|(r, d)| (*r - *d).length() > 1e-6));
+    }
+
+    #[test]
+    fn settled_sponges_of_different_specs_or_times_are_kept_apart() {
+        let a = small_surface_sponge();
+        let mut b = a.clone();
+        b.material.k_lst = 0.08;
+        let at = Vector::new(0.0, 0.0, 0.0);
+        let sa = settle_surface_sponge(&a, at, 0.05).unwrap();
+        let sb = settle_surface_sponge(&b, at, 0.05).unwrap();
+        let sa_longer = settle_surface_sponge(&a, at, 0.1).unwrap();
+        assert_ne!(sa.positions, sb.positions, "kLST 0.7 and 0.08 sag differently");
+        assert_ne!(sa.positions, sa_longer.positions, "0.05 s and 0.1 s of settling differ");
     }
 }
