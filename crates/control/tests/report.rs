@@ -75,6 +75,19 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
         serde_json::from_str(&std::fs::read_to_string(&files.summary).expect("summary readable")).expect("JSON");
     assert_eq!(json["stiffness_sweep"]["conditions"].as_array().map(Vec::len), Some(6));
     assert_eq!(json["mesh_sweep"]["conditions"].as_array().map(Vec::len), Some(2));
+    // Every run's rows are in a CSV of its own, with the experiment CSV's header.
+    assert_eq!(files.csvs.len(), r.all_runs().len(), "one CSV per run");
+    let distinct: std::collections::BTreeSet<_> = files.csvs.iter().collect();
+    assert_eq!(distinct.len(), files.csvs.len(), "no two runs share a CSV path");
+    let first = std::fs::read_to_string(&files.csvs[0]).expect("CSV readable");
+    assert_eq!(first.lines().next(), Some(control::experiment::CSV_HEADER.join(",").as_str()));
+    assert!(first.lines().count() > 1, "{} has no rows", files.csvs[0].display());
+    assert!(files.csvs.iter().all(|p| p.starts_with(dir.join("runs"))));
+    // Tests 1 and 2.1 also run on the thesis's own sponge model, both laws, paired.
+    assert!(md.contains("| sponge, thesis model† |"), "report.md lacks the thesis sponge row");
+    let thesis_sponge = &json["sliding_thesis_sponge"]["summary"];
+    assert_eq!(thesis_sponge["conditions"].as_array().map(Vec::len), Some(2));
+    assert_eq!(thesis_sponge["comparisons"].as_array().map(Vec::len), Some(1));
 }
 
 fn run_with_forces(forces: &[f64]) -> Run {

@@ -1,5 +1,5 @@
 //! `probesim reproduce`: every thesis experiment into one folder, with `report.md` beside the
-//! thesis's numbers, `summary.json` and PNG figures.
+//! thesis's numbers, `summary.json`, PNG figures and every run's CSV.
 
 use crate::error::CliError;
 use control::experiment::ExperimentError;
@@ -13,7 +13,9 @@ use std::path::PathBuf;
 probesim reproduce --out results\n  \
 probesim reproduce --runs 10 --segment-s 6   # the thesis's sizes (slow)\n\n\
 Runs approach, joint, cartesian, sinusoid, stiffness-sweep and mesh-sweep and writes\n\
-DIR/report.md, DIR/summary.json and DIR/figures/*.png; prints the report's path.\n\
+DIR/report.md, DIR/summary.json, DIR/figures/*.png and every run's rows as\n\
+DIR/runs/<part>/<body>/<controller>/run-<k>.csv (sweeps: DIR/runs/<sweep>/<condition>/);\n\
+prints the report's path.\n\
 Use a release build.")]
 pub struct ReproduceArgs {
     /// Output directory.

@@ -59,6 +59,39 @@ fn safety(c: &ConditionSummary) -> String {
     format!("{}/{}/{}", c.aborted, c.penetrated, c.force_limit_exceeded)
 }
 
+/// The sliding table's row for the thesis's own sponge model, with its note.
+fn thesis_sponge_row(s: &mut String, r: &Reproduction) {
+    let summary = r.thesis_sponge_sliding_summary();
+    let Some(t) = THESIS_SLIDING.iter().find(|t| t.body == "sponge") else { return };
+    let find = |c: Controller| summary.conditions.iter().find(|x| x.controller == c);
+    let (cart, joint) = (find(Controller::ThesisCartesian), find(Controller::ThesisJoint));
+    if cart.is_none() && joint.is_none() {
+        return;
+    }
+    let cmp = match (cart, joint) {
+        (Some(a), Some(b)) => comparison_p(&summary.comparisons, &a.condition, &b.condition),
+        _ => None,
+    };
+    let _ = writeln!(
+        s,
+        "| sponge, thesis model† | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
+        n(cart.and_then(|c| c.mean_abs_error_n)),
+        t.cartesian_n,
+        n(joint.and_then(|c| c.mean_abs_error_n)),
+        t.joint_n,
+        with_direction(p_cell(cmp), cmp, cart.map(|c| c.condition.as_str()), "Cartesian", "joint"),
+        cart.map_or("—".into(), safety),
+        joint.map_or("—".into(), safety),
+    );
+    let _ = writeln!(
+        s,
+        "\n† The thesis slid on `sponge_default.yaml`'s sponge: the hollow `Cheese.STL` box \
+         (1.228 × 1.228 × 0.426 m, 10 kg, kLST 0.7, kMT 0.0001), here as Test 3's 9 × 9 × 5 surface grid \
+         settled on its table (`summary.json`: `sliding_thesis_sponge`). The `sponge` row above is our \
+         volumetric 25 × 25 × 5 cm lattice with the same material.\n"
+    );
+}
+
 /// The report's markdown; `figures` are paths relative to the report.
 pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     let mut s = String::new();
@@ -115,6 +148,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
             joint.map_or("—".into(), safety),
         );
     }
+    thesis_sponge_row(&mut s, r);
 
     let sinusoid = r.sinusoid_summary();
     let settle = crate::experiment::SinusoidOptions::default().settle_s;

@@ -3,11 +3,13 @@
 //!
 //! * [`reproduce`] runs approach, joint and Cartesian sliding, the sinusoid, and the two
 //!   Test 3 sweeps with one set of sizes ([`ReproduceOptions`]).
-//! * [`write_report`] writes the folder: `report.md`, `summary.json`, `figures/*.png`.
+//! * [`write_report`] writes the folder: `report.md`, `summary.json`, `figures/*.png` and
+//!   every run's rows under `runs/` as CSV.
 //!
 //! Figures are drawn with plotters on a bitmap and the DejaVu Sans font compiled into the
 //! binary, so the output does not depend on the fonts of the machine.
 
+mod csvs;
 mod markdown;
 mod mesh_trend;
 mod plots;
@@ -71,17 +73,21 @@ pub struct ReportFiles {
     pub summary: PathBuf,
     /// Every PNG figure.
     pub figures: Vec<PathBuf>,
+    /// Every run's CSV (`runs/…`).
+    pub csvs: Vec<PathBuf>,
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     move |source| ReportError::Io { path: path.to_path_buf(), source }
 }
 
-/// Writes `dir/report.md`, `dir/summary.json` and `dir/figures/*.png` for `reproduction`.
+/// Writes `dir/report.md`, `dir/summary.json`, `dir/figures/*.png` and `dir/runs/**.csv` for
+/// `reproduction`.
 pub fn write_report(dir: &Path, reproduction: &Reproduction) -> Result<ReportFiles, ReportError> {
     let figures_dir = dir.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(io_error(&figures_dir))?;
     let figures = plots::draw_all(&figures_dir, reproduction)?;
+    let csvs = csvs::write_run_csvs(dir, reproduction)?;
     let summary = dir.join("summary.json");
     let json = run_all::summary_json(reproduction);
     let text = serde_json::to_string_pretty(&json)
@@ -94,5 +100,5 @@ pub fn write_report(dir: &Path, reproduction: &Reproduction) -> Result<ReportFil
         .map(|p| p.to_string_lossy().replace('\\', "/"))
         .collect();
     std::fs::write(&report, render_markdown(reproduction, &relative)).map_err(io_error(&report))?;
-    Ok(ReportFiles { report, summary, figures })
+    Ok(ReportFiles { report, summary, figures, csvs })
 }

@@ -3,7 +3,8 @@
 use super::ReportError;
 use crate::experiment::{
     self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SensorModelConfig, SinusoidOptions,
-    SlidingOptions, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult, summarize,
+    SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE,
+    summarize,
 };
 use std::time::Instant;
 
@@ -86,6 +87,7 @@ impl ReproduceOptions {
         let sweep = StiffnessSweepOptions::default();
         bodies
             + bodies * 2 * self.runs
+            + 2 * self.runs
             + bodies * self.frequencies_hz.len()
             + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
             + self.mesh_counts.len() * self.runs
@@ -113,6 +115,10 @@ pub struct Reproduction {
     pub approach: Vec<Run>,
     /// Tests 1 and 2.1: Cartesian and joint sliding, every body.
     pub sliding: Vec<Run>,
+    /// Tests 1 and 2.1 on the thesis's own sponge model (the hollow `Cheese.STL` box of
+    /// `sponge_default.yaml`, as Test 3 uses it) besides the volumetric lattice of
+    /// [`Self::sliding`]: the body the thesis's sponge figures were measured on.
+    pub thesis_sponge_sliding: Vec<Run>,
     /// Test 2.2.
     pub sinusoid: Vec<Run>,
     /// Beyond the thesis: preview law sliding (paired with the first `extra_runs` thesis
@@ -140,6 +146,11 @@ impl Reproduction {
     /// Summary (with the Cartesian-vs-joint Wilcoxon tests) of the sliding runs.
     pub fn sliding_summary(&self) -> Summary {
         summarize("sliding", &self.sliding)
+    }
+    /// Summary (with the Cartesian-vs-joint Wilcoxon test) of the sliding runs on the thesis's
+    /// sponge model.
+    pub fn thesis_sponge_sliding_summary(&self) -> Summary {
+        summarize("sliding-thesis-sponge", &self.thesis_sponge_sliding)
     }
     /// Summary of the sinusoid runs.
     pub fn sinusoid_summary(&self) -> Summary {
@@ -171,6 +182,7 @@ impl Reproduction {
         self.approach
             .iter()
             .chain(&self.sliding)
+            .chain(&self.thesis_sponge_sliding)
             .chain(&self.sinusoid)
             .chain(&self.preview_sliding)
             .chain(&self.preview_sinusoid)
@@ -205,6 +217,14 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         &Body::ALL,
         &[Controller::ThesisCartesian, Controller::ThesisJoint],
         &sliding_options,
+        progress,
+    )?;
+    let mut thesis_sponge_options = sliding_options.clone();
+    thesis_sponge_options.control.sponge = SpongeSpec::thesis_surface(THESIS_COARSE);
+    let thesis_sponge_sliding = experiment::sliding(
+        &[Body::Sponge],
+        &[Controller::ThesisCartesian, Controller::ThesisJoint],
+        &thesis_sponge_options,
         progress,
     )?;
     let sinusoid_options = SinusoidOptions {
@@ -256,6 +276,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         options: options.clone(),
         approach,
         sliding,
+        thesis_sponge_sliding,
         sinusoid,
         stiffness,
         mesh,
@@ -290,6 +311,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "wall_s": r.wall_s,
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
         "sliding": { "summary": r.sliding_summary(), "runs": r.sliding },
+        "sliding_thesis_sponge": { "summary": r.thesis_sponge_sliding_summary(), "runs": r.thesis_sponge_sliding },
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
         "mesh_sweep": r.mesh,

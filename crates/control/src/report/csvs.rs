@@ -1,0 +1,49 @@
+//! Every run of a reproduction as a CSV, in the `probesim experiment` layout.
+//!
+//! `DIR/runs/<part>/<body>/<controller>/run-<k>[-<f>Hz].csv` for the experiments and
+//! `DIR/runs/<sweep>/<parameter>-<value>/run-<k>.csv` for the Test 3 sweeps, so a user can
+//! replot or re-analyse any number of the report from the rows it came from.
+
+use super::{ReportError, Reproduction};
+use crate::experiment::{Run, SweepResult, write_csv};
+use std::path::{Path, PathBuf};
+
+/// Writes every run's rows under `dir/runs/`; returns the files written.
+pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, ReportError> {
+    let root = dir.join("runs");
+    let mut written = Vec::new();
+    let parts: [(&str, &[Run]); 7] = [
+        ("approach", &r.approach),
+        ("sliding", &r.sliding),
+        ("sliding-thesis-sponge", &r.thesis_sponge_sliding),
+        ("sinusoid", &r.sinusoid),
+        ("preview-sliding", &r.preview_sliding),
+        ("preview-sinusoid", &r.preview_sinusoid),
+        ("noisy-sliding", &r.noisy_sliding),
+    ];
+    for (part, runs) in parts {
+        for run in runs {
+            let folder = root.join(part).join(run.body.name()).join(run.controller.name());
+            let file = match run.frequency_hz {
+                Some(f) => format!("run-{}-{f}Hz.csv", run.index),
+                None => format!("run-{}.csv", run.index),
+            };
+            written.push(write_one(&folder, &file, run)?);
+        }
+    }
+    let sweeps: [&SweepResult; 3] = [&r.stiffness, &r.surface_mesh, &r.mesh];
+    for (sweep, condition) in sweeps.iter().flat_map(|s| s.conditions.iter().map(move |c| (s.experiment, c))) {
+        let folder = root.join(sweep).join(format!("{}-{}", condition.parameter, condition.value));
+        for run in &condition.runs {
+            written.push(write_one(&folder, &format!("run-{}.csv", run.index), run)?);
+        }
+    }
+    Ok(written)
+}
+
+fn write_one(folder: &Path, file: &str, run: &Run) -> Result<PathBuf, ReportError> {
+    std::fs::create_dir_all(folder).map_err(|source| ReportError::Io { path: folder.to_path_buf(), source })?;
+    let path = folder.join(file);
+    write_csv(&path, &run.rows)?;
+    Ok(path)
+}
