@@ -149,6 +149,16 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         );
     }
     thesis_sponge_row(&mut s, r);
+    let _ = writeln!(
+        s,
+        "Why the rigid cylinder differs from the thesis: both laws add their PI output to the *read* \
+         coordinate, and the insertion is a {} N/m servo (the stiffness at which Table G.1's gains are \
+         stable here), so the servo spring's deflection, not the body's geometry, sets the force. The joint \
+         law's depth errors as q1/q2 step reach the force only through the servo's dynamics, and on a rigid \
+         body both laws end far below the thesis's errors, where the Cartesian law's own geometry errors \
+         (its IK uses the desired X/Y while the outer joints lag) can make it the worse of the two.\n",
+        o.control.insertion_stiffness
+    );
 
     let sinusoid = r.sinusoid_summary();
     let settle = crate::experiment::SinusoidOptions::default().settle_s;
