@@ -51,7 +51,9 @@ impl State {
         buffers.nodes.reserve(model.num_nodes() * 2 + 16);
         buffers.faces.reserve(model.soft_bodies.iter().map(|s| s.desc.triangles.len()).sum::<usize>() / 4 + 16);
         buffers.colliders.reserve(model.bodies.iter().map(|b| b.colliders.len()).sum());
-        buffers.node_flags.reserve(model.soft_bodies.iter().map(|s| s.num_nodes()).max().unwrap_or(0));
+        let max_nodes = model.soft_bodies.iter().map(|s| s.num_nodes()).max().unwrap_or(0);
+        buffers.node_flags.reserve(max_nodes);
+        buffers.in_box.reserve(max_nodes);
         Self {
             time: 0.0,
             steps: 0,

@@ -8,8 +8,10 @@ use crate::soft::{cluster, contact, pose_matching, solver};
 use crate::state::{State, Wrench};
 
 mod denormals;
+mod reactions;
 use denormals::StepFloatMode;
 pub use denormals::{denormals_flushed, flush_denormals};
+use reactions::Reactions;
 
 /// What a step reports besides the new state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -58,6 +60,8 @@ fn step_in_float_mode(model: &Model, state: &mut State) -> Result<StepReport, Si
 }
 
 /// Joint targets → rapier motor targets; kinematic targets → next kinematic poses.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 fn stage_inputs(model: &Model, state: &mut State) -> Result<(), SimError> {
     for (i, j) in model.joints.iter().enumerate() {
         if j.motor.is_some() {
@@ -126,9 +130,12 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
                 cluster::solve(sm, ss, &state.buffers.colliders, h);
                 solver::load_slots(sm, ss);
             } else {
-                solver::load_slots(sm, ss);
+                if matched.is_none() {
+                    solver::load_slots(sm, ss);
+                }
                 let bounds = matched.unwrap_or_else(|| contact::NodeBounds::of(&ss.positions, &ss.previous));
-                contact::detect(sm, ss, &state.rigid, &mut state.buffers, h, &bounds);
+                let blocks = matched.is_some().then_some(&ss.node_blocks[..]);
+                contact::detect(sm, ss, &state.rigid, &mut state.buffers, h, (&bounds, blocks));
             }
             solver::solve_positions(sm, ss, &mut state.buffers, h);
             ss.motion_ok = solver::finish_velocities(sm, ss, h, model.solver.max_speed);
@@ -140,17 +147,11 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
             }
             report.node_contacts += state.buffers.nodes.len();
             report.face_contacts += state.buffers.faces.len();
-            let colliders = &state.rigid.colliders;
             let snaps = &state.buffers.colliders;
-            let c = &mut state.contacts;
-            let mut sink = |ci: u32, force: Vector, point: Vector| {
-                let body = colliders[ci as usize].body.0;
-                c.from_soft[body] += force;
-                c.torque_from_soft[body] += (point - snaps[ci as usize].com).cross(force);
-                c.per_soft[si * nb + body] += force;
-            };
-            contact::reactions(sm, ss, &state.buffers, h, 1.0 / substeps as f64, &mut sink);
-            cluster::reactions(ss, h, 1.0 / substeps as f64, &mut sink);
+            let mut sums = Reactions::new(&mut state.contacts, &state.rigid.colliders, snaps, si * nb);
+            contact::reactions(sm, ss, &state.buffers, h, 1.0 / substeps as f64, |ci, f, p| sums.add(ci, f, p));
+            cluster::reactions(ss, h, 1.0 / substeps as f64, |ci, f, p| sums.add(ci, f, p));
+            sums.finish();
             report.cluster_contacts += ss.clusters.num_joints();
         }
     }
@@ -158,6 +159,8 @@ fn stage_soft(model: &Model, state: &mut State) -> StepReport {
 }
 
 /// Soft reactions and user forces → rapier forces; rapier step (joints, motors, rigid contacts).
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 fn stage_rigid(model: &Model, state: &mut State) {
     let world = &mut state.rigid.world;
     for (i, desc) in model.bodies.iter().enumerate() {
@@ -174,6 +177,8 @@ fn stage_rigid(model: &Model, state: &mut State) {
 }
 
 /// Joint wrenches and rigid contact forces from rapier's impulses.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 fn stage_sensors(model: &Model, state: &mut State) {
     // rapier stores the impulses of the last substep only.
     let substep = model.solver.dt / model.solver.rigid_substeps as f64;
@@ -238,6 +243,8 @@ fn motion_problem(finite_position: bool, v: Vector, limit: f64) -> Option<String
 }
 
 /// Non-finite or exploding values end the step with an error naming the body and node.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 fn stage_guard(model: &Model, state: &State) -> Result<(), SimError> {
     let limit = model.solver.max_speed;
     for (sm, ss) in model.soft_bodies.iter().zip(&state.soft) {

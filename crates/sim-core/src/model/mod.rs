@@ -11,6 +11,7 @@ pub mod soft;
 use crate::error::ModelError;
 use crate::math::Vector;
 use crate::soft::bullet_links::{self, BulletLink, LinkBlock};
+use crate::soft::face_blocks::FaceBlocks;
 pub use joint::{JointDesc, JointKind, PdMotor};
 pub use rigid::{Axis, BodyKind, ColliderDesc, MeshShape, RigidBodyDesc, Shape};
 pub use soft::{LatticeSpec, LinkDesc, LinkKind, LinkStiffness, RigidContact, SoftBodyDesc, SoftMaterial};
@@ -136,6 +137,8 @@ pub struct SoftBodyModel {
     pub(crate) link_blocks: Vec<LinkBlock>,
     /// Rest positions relative to the rest centre of mass (pose matching).
     pub(crate) rest_relative: Vec<Vector>,
+    /// The surface triangles in blocks for face-contact culling.
+    pub(crate) face_blocks: FaceBlocks,
     pub(crate) total_mass: f64,
     /// One cluster per surface triangle in [`RigidContact::Clusters`] mode, else empty.
     pub(crate) clusters: Vec<cluster::ClusterModel>,
@@ -181,7 +184,8 @@ impl SoftBodyModel {
             RigidContact::Clusters => cluster::face_clusters(&desc),
             RigidContact::Nodes => Vec::new(),
         };
-        Self { desc, inv_mass, links, link_blocks, rest_relative, total_mass, clusters }
+        let face_blocks = FaceBlocks::new(&desc.triangles);
+        Self { desc, inv_mass, links, link_blocks, rest_relative, face_blocks, total_mass, clusters }
     }
 
     /// Number of nodes.

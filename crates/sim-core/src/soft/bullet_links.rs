@@ -116,14 +116,20 @@ pub(crate) fn pack(links: &[BulletLink], nodes: usize) -> Vec<LinkBlock> {
 /// with that capacity: no allocation here). The padding is written once; only null links touch
 /// it afterwards, and they write back the zeros they read.
 pub(crate) fn load(x: &[Vector], slots: &mut Vec<Slot>) {
-    let count = slot_count(x.len());
+    for (s, p) in sized(slots, x.len()).iter_mut().zip(x) {
+        *s = [p.x, p.y, p.z, 0.0];
+    }
+}
+
+/// The slots of `nodes` nodes, padded with zero slots to [`slot_count`] the first time (the
+/// vector is allocated with that capacity: no allocation here), for a pass to fill.
+pub(crate) fn sized(slots: &mut Vec<Slot>, nodes: usize) -> &mut [Slot] {
+    let count = slot_count(nodes);
     if slots.len() != count {
         slots.clear();
         slots.resize(count, [0.0; 4]);
     }
-    for (s, p) in slots.iter_mut().zip(x) {
-        *s = [p.x, p.y, p.z, 0.0];
-    }
+    slots
 }
 
 /// Copies the slots back into node positions (the solver does so in its velocity pass).

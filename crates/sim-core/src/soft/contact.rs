@@ -6,8 +6,10 @@
 //! step (two-way coupling) and recorded as the ground-truth contact force.
 
 use super::SoftState;
+use super::box_cull;
 use super::bullet_links::Slot;
-use super::slab_flags::{self, ALL_SLABS};
+use super::node_blocks::BlockBounds;
+use super::slab_flags;
 use crate::math::{Pose, Rotation, Vector};
 use crate::model::{LinkStiffness, SoftBodyModel};
 use crate::rigid::{ColliderRef, RigidWorld};
@@ -56,6 +58,11 @@ pub(crate) struct NodeContact {
     pub disp: Vector,
     pub mu: f64,
     pub hardness: f64,
+    /// w_node / (w_node + w_body): the node's share of a correction (fixed for the step, so
+    /// computed once here rather than per iteration).
+    pub share: f64,
+    /// w_body / w_node: the body's displacement per unit of node correction.
+    pub body_share: f64,
     pub acc_n: f64,
     pub acc_t: Vector,
     /// Sum of all corrections this contact applied to the node (m).
@@ -83,9 +90,13 @@ pub(crate) struct ContactBuffers {
     pub faces: Vec<FaceContact>,
     /// Per node, which sides of a sphere's reach box it lies within (see [`slab_flags`](super::slab_flags)).
     pub node_flags: Vec<u8>,
+    /// The nodes in the current collider's reach box (see [`box_cull`]).
+    pub in_box: Vec<u32>,
 }
 
 /// Captures collider poses, bounds and velocities at the start of the step.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn snapshot_colliders(rigid: &RigidWorld, out: &mut Vec<ColliderSnapshot>) {
     out.clear();
     for ColliderRef { body, handle, friction, dynamic } in &rigid.colliders {
@@ -162,10 +173,10 @@ impl NodeBounds {
     }
 
     /// Bounds of `positions` that started the step at `previous`.
-    pub(crate) fn of(positions: &[Vector], previous: &[Vector]) -> Self {
+    pub(crate) fn of(positions: &[Vector], previous: &[Slot]) -> Self {
         let mut b = Self::EMPTY;
         for (x, q) in positions.iter().zip(previous) {
-            b.add(*x, *q);
+            b.add(*x, Vector::new(q[0], q[1], q[2]));
         }
         b
     }
@@ -208,16 +219,19 @@ impl Frame {
 
 /// Finds node and face contacts of one soft body against every collider; `bounds` are the
 /// [`NodeBounds`] of its current positions, and a Bullet-mode body's slots must hold them
-/// (`solver::load_slots`).
+/// (`solver::load_slots`). `blocks`, when given, are the bounds of its node blocks at these
+/// positions (from pose matching), with which whole blocks are culled.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn detect(
     model: &SoftBodyModel,
     state: &SoftState,
     rigid: &RigidWorld,
     buffers: &mut ContactBuffers,
     dt: f64,
-    bounds: &NodeBounds,
+    (bounds, blocks): (&NodeBounds, Option<&[BlockBounds]>),
 ) {
-    let ContactBuffers { colliders, nodes, faces, node_flags } = buffers;
+    let ContactBuffers { colliders, nodes, faces, node_flags, in_box } = buffers;
     nodes.clear();
     faces.clear();
     let margin = model.desc.margin;
@@ -237,16 +251,18 @@ pub(crate) fn detect(
         let box_lo = snap.mins - reach;
         let box_hi = snap.maxs + reach;
         let frame = Frame::new(snap.pose);
-        for (i, (x, w)) in state.positions.iter().zip(&model.inv_mass).enumerate() {
-            // Branch-free box test (the same six comparisons as `cmpge(lo).all() && cmple(hi).all()`):
-            // most nodes of a body resting on a collider fail it.
-            let in_box = (x.x >= box_lo.x)
-                & (x.y >= box_lo.y)
-                & (x.z >= box_lo.z)
-                & (x.x <= box_hi.x)
-                & (x.y <= box_hi.y)
-                & (x.z <= box_hi.z);
-            if *w == 0.0 || !in_box {
+        // Downcasts are virtual calls: once per collider, not per node.
+        let (cuboid, halfspace) = (shape.as_cuboid(), shape.as_halfspace());
+        match model.desc.stiffness {
+            LinkStiffness::Bullet => {
+                box_cull::of_slots(&state.slots, state.positions.len(), blocks, box_lo, box_hi, in_box)
+            }
+            LinkStiffness::Physical => box_cull::of_positions(&state.positions, box_lo, box_hi, in_box),
+        }
+        for &i in in_box.iter() {
+            let i = i as usize;
+            let (Some(x), Some(&w)) = (state.positions.get(i), model.inv_mass.get(i)) else { continue };
+            if w == 0.0 {
                 continue;
             }
             // Closest surface point and outward normal at the start-of-step collider pose.
@@ -255,7 +271,7 @@ pub(crate) fn detect(
                 let len = d.length();
                 let n = if len > 1e-12 { d / len } else { Vector::Z };
                 (snap.pose.translation + n * r, n, len - r)
-            } else if let Some(cuboid) = shape.as_cuboid() {
+            } else if let Some(cuboid) = cuboid {
                 // Analytic box: parry's generic projection costs several times more per node.
                 let local = frame.to_local(*x);
                 let h = cuboid.half_extents;
@@ -281,7 +297,7 @@ pub(crate) fn detect(
                     surface[axis] = h[axis] * local[axis].signum();
                     (frame.to_world(surface), frame.rotate(n_local), -gap[axis])
                 }
-            } else if let Some(hs) = shape.as_halfspace() {
+            } else if let Some(hs) = halfspace {
                 let n = snap.pose.rotation * hs.normal;
                 let dist = (*x - snap.pose.translation).dot(n);
                 (*x - n * dist, n, dist)
@@ -312,6 +328,8 @@ pub(crate) fn detect(
                 disp,
                 mu,
                 hardness,
+                share: w / (w + snap.inv_mass),
+                body_share: snap.inv_mass / w,
                 acc_n: 0.0,
                 acc_t: Vector::ZERO,
                 applied: Vector::ZERO,
@@ -329,17 +347,13 @@ pub(crate) fn detect(
                 }
                 LinkStiffness::Physical => slab_flags::of_positions(&state.positions, center, r, node_flags),
             }
-            for tri in &model.desc.triangles {
-                let [fa, fb, fc] = tri.map(|i| node_flags.get(i as usize).copied().unwrap_or(0));
-                if fa | fb | fc != ALL_SLABS {
-                    continue;
-                }
+            model.face_blocks.each_reached(&model.desc.triangles, node_flags, |tri| {
                 let [a, b, c] = tri.map(|i| state.positions[i as usize]);
                 let (q, _) = closest_on_triangle(center, a, b, c);
                 if (q - center).length() < r {
                     // The side is decided at the start of the step, so a sphere that crossed the
                     // plane during prediction is still pushed back to where it came from.
-                    let [pa, pb, pc] = tri.map(|i| state.previous[i as usize]);
+                    let [pa, pb, pc] = tri.map(|i| state.previous.at(i as usize));
                     let normal = (pb - pa).cross(pc - pa);
                     let side = if normal.dot(start - pa) >= 0.0 { 1.0 } else { -1.0 };
                     faces.push(FaceContact {
@@ -352,7 +366,7 @@ pub(crate) fn detect(
                         applied: [Vector::ZERO; 3],
                     });
                 }
-            }
+            });
         }
     }
 }
@@ -396,11 +410,13 @@ impl NodePositions for [Slot] {
 /// as `reaction_disp` so later contacts see it; the same impulse is then given to rapier.
 ///
 /// `x` holds the node positions being solved (the positions, or a Bullet-mode body's link
-/// slots), `q` the start-of-step positions.
+/// slots), `q` the start-of-step positions (slots).
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn solve<X: NodePositions + ?Sized>(
     model: &SoftBodyModel,
     x: &mut X,
-    q: &[Vector],
+    q: &[Slot],
     buffers: &mut ContactBuffers,
 ) {
     let margin = model.desc.margin;
@@ -408,8 +424,7 @@ pub(crate) fn solve<X: NodePositions + ?Sized>(
     for c in nodes.iter_mut() {
         let i = c.node as usize;
         let snap = &mut colliders[c.collider as usize];
-        let w_node = model.inv_mass[i];
-        let share = w_node / (w_node + snap.inv_mass);
+        let share = c.share;
         let moved = snap.reaction_disp;
         let mut xi = x.at(i);
         let (n, violation) = match snap.sphere_radius {
@@ -427,7 +442,7 @@ pub(crate) fn solve<X: NodePositions + ?Sized>(
         let corr_n = n * dn;
         xi += corr_n;
         // Friction: cancel the tangential motion relative to the surface, within the Coulomb cone.
-        let rel = (xi - q[i]) - (c.disp + moved);
+        let rel = (xi - q.at(i)) - (c.disp + moved);
         let tangential = rel - n * rel.dot(n);
         let mut acc_t = c.acc_t - tangential * share;
         let limit = c.mu * c.acc_n;
@@ -443,7 +458,7 @@ pub(crate) fn solve<X: NodePositions + ?Sized>(
         c.applied += corr;
         if snap.inv_mass > 0.0 {
             // Momentum balance: m_node·Δx_node = −m_body·Δx_body.
-            snap.reaction_disp -= corr * (snap.inv_mass / w_node);
+            snap.reaction_disp -= corr * c.body_share;
         }
     }
     let w = &model.inv_mass;
@@ -494,6 +509,8 @@ pub(crate) fn solve<X: NodePositions + ?Sized>(
 /// application point) handed to `sink`.
 ///
 /// `weight` scales the forces (1/substeps when a step is split into substeps of `dt`).
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn reactions(
     model: &SoftBodyModel,
     state: &SoftState,

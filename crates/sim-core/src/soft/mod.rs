@@ -1,9 +1,13 @@
 //! Our soft-body solver: Bullet-style position-based mass-spring bodies (and XPBD lattices with
 //! physical stiffness), with projected Gauss-Seidel contact against rigid colliders.
 
+pub(crate) mod box_cull;
 pub(crate) mod bullet_links;
 pub(crate) mod cluster;
 pub(crate) mod contact;
+pub(crate) mod face_blocks;
+pub(crate) mod node_blocks;
+pub(crate) mod node_passes;
 pub(crate) mod pose_matching;
 pub(crate) mod slab_flags;
 pub(crate) mod solver;
@@ -18,8 +22,9 @@ pub struct SoftState {
     pub positions: Vec<Vector>,
     /// Node velocities (m/s, world).
     pub velocities: Vec<Vector>,
-    /// Positions at the start of the current step.
-    pub(crate) previous: Vec<Vector>,
+    /// Positions at the start of the current step, as (x, y, z, 0) slots: the per-node passes
+    /// read and write them as one AVX register each.
+    pub(crate) previous: Vec<bullet_links::Slot>,
     /// XPBD Lagrange multipliers per link (physical mode), reset every step.
     pub(crate) lambdas: Vec<f64>,
     /// Pose-matching frame: rotation of the best rigid fit of the rest shape.
@@ -30,6 +35,8 @@ pub struct SoftState {
     pub(crate) clusters: cluster::ClusterState,
     /// Node positions as the Bullet-mode link kernel reads them, during position iterations.
     pub(crate) slots: Vec<bullet_links::Slot>,
+    /// Bounds of each block of nodes after pose matching (see [`node_blocks`]).
+    pub(crate) node_blocks: Vec<node_blocks::BlockBounds>,
     /// Whether the last step left every node finite and below the speed limit.
     pub(crate) motion_ok: bool,
 }
@@ -42,12 +49,13 @@ impl SoftState {
         Self {
             positions: start.clone(),
             velocities: vec![Vector::ZERO; n],
-            previous: start.clone(),
+            previous: start.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect(),
             lambdas: vec![0.0; model.links.len()],
             frame_rotation: Rotation::IDENTITY,
             frame_com: com,
             clusters: cluster::ClusterState::new(model),
             slots: Vec::with_capacity(bullet_links::slot_count(n)),
+            node_blocks: Vec::with_capacity(n.div_ceil(node_blocks::NODE_BLOCK)),
             motion_ok: true,
         }
     }

@@ -2,7 +2,9 @@
 //! body's current best-fit frame (centre of mass + rotation).
 
 use super::SoftState;
+use super::bullet_links::{self, Slot};
 use super::contact::NodeBounds;
+use super::node_blocks::{self, BlockBounds, NODE_BLOCK};
 use crate::math::{Matrix, Rotation, Vector};
 use crate::model::SoftBodyModel;
 use multiversion::multiversion;
@@ -16,8 +18,8 @@ use multiversion::target::match_target;
 /// nodes, which [`solver::predict`](super::solver::predict) can share.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Moments {
-    moment: Vector,
-    columns: [Vector; 3],
+    pub(crate) moment: Vector,
+    pub(crate) columns: [Vector; 3],
 }
 
 impl Moments {
@@ -70,7 +72,10 @@ pub(crate) fn update_frame(model: &SoftBodyModel, state: &mut SoftState, sums: &
 /// Moves each free node a fraction kMT towards its goal position (Bullet's predictMotion).
 ///
 /// Returns the [`NodeBounds`] of the matched positions, gathered in the same pass, or `None`
-/// (positions untouched) when the body has no pose matching.
+/// (positions untouched) when the body has no pose matching. The same pass copies the matched
+/// positions into the link slots, which a Bullet-mode body's contact detection and position
+/// iterations read next (what `solver::load_slots` does otherwise), and gathers the
+/// [`BlockBounds`] of the state's node blocks.
 pub(crate) fn apply(model: &SoftBodyModel, state: &mut SoftState) -> Option<NodeBounds> {
     let k = model.desc.material.k_mt;
     if k <= 0.0 {
@@ -78,62 +83,83 @@ pub(crate) fn apply(model: &SoftBodyModel, state: &mut SoftState) -> Option<Node
     }
     let frame = (Matrix::from_quat(state.frame_rotation), state.frame_com);
     let nodes = (&model.rest_relative[..], &model.inv_mass[..]);
-    Some(match_nodes(&mut state.positions, &state.previous, nodes, frame, k))
+    let slots = bullet_links::sized(&mut state.slots, state.positions.len());
+    let blocks = node_blocks::sized(&mut state.node_blocks, state.positions.len());
+    Some(match_nodes(&mut state.positions, (slots, blocks), &state.previous, nodes, frame, k))
 }
 
 /// The matching pass over `x` (start-of-step positions `q`; rest offsets and inverse masses in
-/// `nodes`) towards `frame` = (rotation, centre).
+/// `nodes`) towards `frame` = (rotation, centre), copying the results into `out.0` (at least
+/// one slot per node) and the bounds of each block of nodes into `out.1` (one per block).
 #[multiversion(targets("x86_64+avx2+avx"))]
 fn match_nodes(
     x: &mut [Vector],
-    q: &[Vector],
+    out: (&mut [Slot], &mut [BlockBounds]),
+    q: &[Slot],
     nodes: (&[Vector], &[f64]),
     frame: (Matrix, Vector),
     k: f64,
 ) -> NodeBounds {
     match_target! {
-        "x86_64+avx2+avx" => avx2::match_nodes(x, q, nodes, frame, k),
-        _ => match_nodes_generic(x, q, nodes, frame, k),
+        "x86_64+avx2+avx" => avx2::match_nodes(x, out, q, nodes, frame, k),
+        _ => match_nodes_generic(x, out, q, nodes, frame, k),
     }
 }
 
 /// The baseline-target matching pass, the operations the AVX2 one performs per lane.
 fn match_nodes_generic(
     x: &mut [Vector],
-    q: &[Vector],
+    (slots, blocks): (&mut [Slot], &mut [BlockBounds]),
+    q: &[Slot],
     (rest, inv_mass): (&[Vector], &[f64]),
     (rot, com): (Matrix, Vector),
     k: f64,
 ) -> NodeBounds {
     let mut bounds = NodeBounds::EMPTY;
-    for ((x, q), (r, w)) in x.iter_mut().zip(q).zip(rest.iter().zip(inv_mass)) {
-        if *w > 0.0 {
-            let goal: Vector = rot * *r + com;
-            *x += (goal - *x) * k;
+    let b = NODE_BLOCK;
+    let chunks = x.chunks_mut(b).zip(slots.chunks_mut(b)).zip(q.chunks(b)).zip(rest.chunks(b).zip(inv_mass.chunks(b)));
+    for ((((x, slots), q), (rest, inv_mass)), block) in chunks.zip(blocks) {
+        let (mut lo, mut hi) = (Vector::INFINITY, Vector::NEG_INFINITY);
+        let mut nan = Vector::ZERO;
+        for (((x, s), q), (r, w)) in x.iter_mut().zip(slots).zip(q).zip(rest.iter().zip(inv_mass)) {
+            if *w > 0.0 {
+                let goal: Vector = rot * *r + com;
+                *x += (goal - *x) * k;
+            }
+            *s = [x.x, x.y, x.z, 0.0];
+            bounds.add(*x, Vector::new(q[0], q[1], q[2]));
+            lo = lo.min(*x);
+            hi = hi.max(*x);
+            nan += *x - *x;
         }
-        bounds.add(*x, *q);
+        let (lo, hi) = (lo + nan, hi + nan);
+        *block = BlockBounds { lo: [lo.x, lo.y, lo.z, 0.0], hi: [hi.x, hi.y, hi.z, 0.0] };
     }
     bounds
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::NodeBounds;
+    use super::{BlockBounds, NODE_BLOCK, NodeBounds};
     use crate::math::{Matrix, Vector};
+    use crate::soft::bullet_links::Slot;
     use core::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setr_pd,
+        __m256d, _mm_add_sd, _mm_cvtsd_f64, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd,
+        _mm256_hadd_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setr_pd, _mm256_setzero_pd,
         _mm256_sub_pd,
     };
 
     /// The matching pass on (x, y, z, 0) registers: goal = ((c₀·rx + c₁·ry) + c₂·rz) + com as
     /// glam's `Mat3 * Vec3 + Vec3`, x + (goal − x)·k, and the bounds with `vminpd`/`vmaxpd`, which
-    /// select exactly as glam's `a < b ? a : b` and `a > b ? a : b`. Safe: intrinsics are safe
+    /// select exactly as glam's `a < b ? a : b` and `a > b ? a : b`. The slot is the register
+    /// itself: its pad lane is +0 (0·r sums to ±0, plus com's +0 lane). Safe: intrinsics are safe
     /// to call in a function that enables their target feature, and only `multiversion`'s
     /// dispatch (after detecting AVX2) reaches it.
     #[target_feature(enable = "avx2,avx")]
     pub(super) fn match_nodes(
         x: &mut [Vector],
-        q: &[Vector],
+        (slots, blocks): (&mut [Slot], &mut [BlockBounds]),
+        q: &[Slot],
         (rest, inv_mass): (&[Vector], &[f64]),
         (rot, com): (Matrix, Vector),
         k: f64,
@@ -144,20 +170,42 @@ mod avx2 {
         let mut lo = _mm256_set1_pd(f64::INFINITY);
         let mut hi = _mm256_set1_pd(f64::NEG_INFINITY);
         let mut motion2: f64 = 0.0;
-        for ((x, q), (r, w)) in x.iter_mut().zip(q).zip(rest.iter().zip(inv_mass)) {
-            let mut xv = lanes(*x);
-            if *w > 0.0 {
-                let rx = _mm256_mul_pd(c0, _mm256_set1_pd(r.x));
-                let ry = _mm256_mul_pd(c1, _mm256_set1_pd(r.y));
-                let rz = _mm256_mul_pd(c2, _mm256_set1_pd(r.z));
-                let goal = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(rx, ry), rz), com);
-                xv = _mm256_add_pd(xv, _mm256_mul_pd(_mm256_sub_pd(goal, xv), k));
-                let out: [f64; 4] = bytemuck::cast(xv);
-                *x = Vector::new(out[0], out[1], out[2]);
+        let b = NODE_BLOCK;
+        let chunks =
+            x.chunks_mut(b).zip(slots.chunks_mut(b)).zip(q.chunks(b)).zip(rest.chunks(b).zip(inv_mass.chunks(b)));
+        for ((((x, slots), q), (rest, inv_mass)), block) in chunks.zip(blocks) {
+            let mut block_lo = _mm256_set1_pd(f64::INFINITY);
+            let mut block_hi = _mm256_set1_pd(f64::NEG_INFINITY);
+            let mut nan = _mm256_setzero_pd();
+            for (((x, s), q), (r, w)) in x.iter_mut().zip(slots).zip(q).zip(rest.iter().zip(inv_mass)) {
+                let mut xv = lanes(*x);
+                if *w > 0.0 {
+                    let rx = _mm256_mul_pd(c0, _mm256_set1_pd(r.x));
+                    let ry = _mm256_mul_pd(c1, _mm256_set1_pd(r.y));
+                    let rz = _mm256_mul_pd(c2, _mm256_set1_pd(r.z));
+                    let goal = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(rx, ry), rz), com);
+                    xv = _mm256_add_pd(xv, _mm256_mul_pd(_mm256_sub_pd(goal, xv), k));
+                    let out: [f64; 4] = bytemuck::cast(xv);
+                    *x = Vector::new(out[0], out[1], out[2]);
+                }
+                *s = bytemuck::cast(xv);
+                lo = _mm256_min_pd(lo, xv);
+                hi = _mm256_max_pd(hi, xv);
+                block_lo = _mm256_min_pd(block_lo, xv);
+                block_hi = _mm256_max_pd(block_hi, xv);
+                nan = _mm256_add_pd(nan, _mm256_sub_pd(xv, xv));
+                // |x − q|² as glam's (dx² + dy²) + dz²: `hadd` puts dx² + dy² in lane 0 and
+                // dz² + 0 (both pad lanes are +0) in lane 2.
+                let d = _mm256_sub_pd(xv, bytemuck::cast(*q));
+                let sq = _mm256_mul_pd(d, d);
+                let h = _mm256_hadd_pd(sq, sq);
+                let len2 = _mm_add_sd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h));
+                motion2 = motion2.max(_mm_cvtsd_f64(len2));
             }
-            lo = _mm256_min_pd(lo, xv);
-            hi = _mm256_max_pd(hi, xv);
-            motion2 = motion2.max((*x - *q).length_squared());
+            *block = BlockBounds {
+                lo: bytemuck::cast(_mm256_add_pd(block_lo, nan)),
+                hi: bytemuck::cast(_mm256_add_pd(block_hi, nan)),
+            };
         }
         let (lo, hi): ([f64; 4], [f64; 4]) = (bytemuck::cast::<__m256d, _>(lo), bytemuck::cast::<__m256d, _>(hi));
         NodeBounds::new(Vector::new(lo[0], lo[1], lo[2]), Vector::new(hi[0], hi[1], hi[2]), motion2)
@@ -179,17 +227,37 @@ mod tests {
         };
         let n = 257;
         let x0: Vec<Vector> = (0..n).map(|_| Vector::new(next(), next(), next())).collect();
-        let q: Vec<Vector> = x0.iter().map(|p| *p + Vector::new(next(), next(), next()) * 0.01).collect();
+        let q: Vec<Slot> =
+            x0.iter().map(|p| *p + Vector::new(next(), next(), next()) * 0.01).map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let rest: Vec<Vector> = (0..n).map(|_| Vector::new(next(), next(), next())).collect();
         // Every seventh node pinned: matching must leave it where it is.
         let inv_mass: Vec<f64> = (0..n).map(|i| if i % 7 == 0 { 0.0 } else { 4000.0 }).collect();
         let rot = Matrix::from_quat(Rotation::from_axis_angle(Vector::new(1.0, 2.0, 3.0).normalize(), 0.3));
         let frame = (rot, Vector::new(0.01, -0.02, 0.03));
         let (mut xd, mut xg) = (x0.clone(), x0.clone());
-        let bd = match_nodes(&mut xd, &q, (&rest, &inv_mass), frame, 0.01);
-        let bg = match_nodes_generic(&mut xg, &q, (&rest, &inv_mass), frame, 0.01);
+        let (mut sd, mut sg) = (vec![[1.0; 4]; n], vec![[1.0; 4]; n]);
+        let (mut blocks_d, mut blocks_g) = (Vec::new(), Vec::new());
+        let (blocks_d, blocks_g) = (node_blocks::sized(&mut blocks_d, n), node_blocks::sized(&mut blocks_g, n));
+        let bd = match_nodes(&mut xd, (&mut sd, &mut *blocks_d), &q, (&rest, &inv_mass), frame, 0.01);
+        let bg = match_nodes_generic(&mut xg, (&mut sg, &mut *blocks_g), &q, (&rest, &inv_mass), frame, 0.01);
         let bits = |v: &[Vector]| v.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(&xd), bits(&xg));
+        let slot_bits = |v: &[Slot]| v.iter().map(|s| s.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(slot_bits(&sd), slot_bits(&sg), "slots");
+        let copies: Vec<Slot> = xg.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
+        assert_eq!(slot_bits(&sg), slot_bits(&copies), "the slots hold the matched positions, pad lane +0");
+        assert_eq!(format!("{blocks_d:?}"), format!("{blocks_g:?}"), "block bounds");
+        for (block, x) in blocks_g.iter().zip(xg.chunks(NODE_BLOCK)) {
+            let lo = x.iter().fold(Vector::INFINITY, |a, p| a.min(*p));
+            let hi = x.iter().fold(Vector::NEG_INFINITY, |a, p| a.max(*p));
+            assert_eq!(*block, BlockBounds { lo: [lo.x, lo.y, lo.z, 0.0], hi: [hi.x, hi.y, hi.z, 0.0] });
+        }
+        // A non-finite node makes its block's bounds NaN on that axis, so no test skips it.
+        xg[40].y = f64::INFINITY;
+        let _ = match_nodes_generic(&mut xg, (&mut sg, &mut *blocks_g), &q, (&rest, &inv_mass), frame, 0.01);
+        let poisoned = blocks_g[40 / NODE_BLOCK];
+        assert!(poisoned.lo[1].is_nan() && poisoned.hi[1].is_nan() && !poisoned.lo[0].is_nan());
+        assert!(!blocks_g[0].lo[1].is_nan());
         assert_eq!(format!("{bd:?}"), format!("{bg:?}"));
         assert!(xd.iter().zip(&x0).filter(|(a, b)| a != b).count() > n / 2, "the nodes must have moved");
         assert!(xd.iter().zip(&x0).step_by(7).all(|(a, b)| a == b), "pinned nodes stay");

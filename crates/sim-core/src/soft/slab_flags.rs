@@ -43,9 +43,14 @@ pub(crate) fn of_positions(positions: &[Vector], center: Vector, r: f64, out: &m
 pub(crate) fn of_slots(slots: &[Slot], nodes: usize, center: Vector, r: f64, out: &mut Vec<u8>) {
     out.clear();
     let slots = &slots[..nodes.min(slots.len())];
+    out.resize(slots.len(), 0);
     match_target! {
-        "x86_64+avx2+avx" => avx2::extend(slots, center, r, out),
-        _ => out.extend(slots.iter().map(|s| flags(Vector::new(s[0], s[1], s[2]), center, r))),
+        "x86_64+avx2+avx" => avx2::of_slots(slots, center, r, out),
+        _ => {
+            for (f, s) in out.iter_mut().zip(slots) {
+                *f = flags(Vector::new(s[0], s[1], s[2]), center, r);
+            }
+        }
     }
 }
 
@@ -58,20 +63,22 @@ mod avx2 {
         _mm256_setr_pd, _mm256_sub_pd,
     };
 
-    /// Appends the flags of `slots`. Safe: intrinsics are safe to call in a function that
-    /// enables their target feature, and only `multiversion`'s dispatch (after detecting AVX2)
-    /// reaches it.
+    /// Writes the flags of `slots` into `out` (one byte per slot). Safe: intrinsics are safe to
+    /// call in a function that enables their target feature, and only `multiversion`'s
+    /// dispatch (after detecting AVX2) reaches it.
     #[target_feature(enable = "avx2,avx")]
-    pub(super) fn extend(slots: &[Slot], center: Vector, r: f64, out: &mut Vec<u8>) {
+    pub(super) fn of_slots(slots: &[Slot], center: Vector, r: f64, out: &mut [u8]) {
         let c = _mm256_setr_pd(center.x, center.y, center.z, 0.0);
         let r = _mm256_set1_pd(r);
-        out.extend(slots.iter().map(|s| {
+        // Written in place into the sized buffer: `extend` with a closure had left the closure
+        // out of line (it does not carry the target feature), a call per node.
+        for (f, s) in out.iter_mut().zip(slots) {
             let x: __m256d = bytemuck::cast(*s);
             // Lane i of each mask is the test on axis i; the pad lane's result is dropped.
             let lo = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_sub_pd(x, r), c)) & 0b111;
             let hi = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(_mm256_add_pd(x, r), c)) & 0b111;
-            (lo | hi << 3) as u8
-        }));
+            *f = (lo | hi << 3) as u8;
+        }
     }
 }
 

@@ -3,7 +3,8 @@
 
 use super::SoftState;
 use super::bullet_links;
-use super::contact::{self, ContactBuffers};
+use super::contact::{self, ContactBuffers, NodePositions};
+use super::node_passes;
 use super::pose_matching::Moments;
 use crate::math::Vector;
 use crate::model::{LinkStiffness, SoftBodyModel};
@@ -18,37 +19,19 @@ pub(crate) fn predict(
     dt: f64,
     sums: Option<&mut Moments>,
 ) {
-    match sums {
-        Some(sums) => predict_nodes(model, state, gravity, dt, |x, r, m| sums.add(x, r, m)),
-        None => predict_nodes(model, state, gravity, dt, |_, _, _| {}),
-    }
+    let SoftState { positions, velocities, previous, .. } = state;
+    let nodes = node_passes::PredictNodes {
+        x: positions,
+        v: velocities,
+        q: previous,
+        w: &model.inv_mass,
+        rest: &model.rest_relative,
+        m: &model.desc.masses,
+    };
+    node_passes::predict(nodes, gravity, dt, sums);
     // Only XPBD links carry multipliers; Bullet-mode links never read them.
     if model.desc.stiffness == LinkStiffness::Physical {
         state.lambdas.fill(0.0);
-    }
-}
-
-/// The prediction loop, handing each predicted position with its rest offset and mass to `also`.
-#[inline(always)]
-fn predict_nodes(
-    model: &SoftBodyModel,
-    state: &mut SoftState,
-    gravity: Vector,
-    dt: f64,
-    mut also: impl FnMut(Vector, Vector, f64),
-) {
-    let SoftState { positions, velocities, previous, .. } = state;
-    let nodes = positions.iter_mut().zip(velocities.iter_mut()).zip(previous.iter_mut());
-    let params = model.inv_mass.iter().zip(&model.rest_relative).zip(&model.desc.masses);
-    for (((x, v), q), ((w, r), m)) in nodes.zip(params) {
-        *q = *x;
-        if *w > 0.0 {
-            *v += gravity * dt;
-            *x += *v * dt;
-        } else {
-            *v = Vector::ZERO;
-        }
-        also(*x, *r, *m);
     }
 }
 
@@ -63,7 +46,7 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
     for _ in 0..iterations {
         for l in &model.links {
             let (a, b) = (l.a as usize, l.b as usize);
-            let d = previous[b] - previous[a];
+            let d = previous.at(b) - previous.at(a);
             let len = d.length();
             if len <= 1e-12 {
                 continue;
@@ -76,13 +59,15 @@ pub(crate) fn solve_link_velocities(model: &SoftBodyModel, state: &mut SoftState
     }
     // Re-predict positions with the corrected velocities.
     for ((x, v), q) in positions.iter_mut().zip(velocities.iter()).zip(previous.iter()) {
-        *x = *q + *v * dt;
+        *x = Vector::new(q[0], q[1], q[2]) + *v * dt;
     }
 }
 
 /// Copies a Bullet-mode body's positions into its link slots (see [`bullet_links`]), where
 /// they stay until [`finish_velocities`] copies them back: contact detection and the position
 /// iterations read the slots. Does nothing for physically parameterised bodies.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn load_slots(model: &SoftBodyModel, state: &mut SoftState) {
     if model.desc.stiffness == LinkStiffness::Bullet {
         bullet_links::load(&state.positions, &mut state.slots);
@@ -140,29 +125,21 @@ fn solve_physical_links(model: &SoftBodyModel, state: &mut SoftState, dt: f64) {
 /// Returns whether every node is finite and below `speed_limit` (m/s): the divergence guard's
 /// scan, fused into this last pass over the nodes. NaN fails every comparison, so a non-finite
 /// speed fails `<=` as well.
+// Out of line: one profile entry per stage (inlining them measured slightly more instructions).
+#[inline(never)]
 pub(crate) fn finish_velocities(model: &SoftBodyModel, state: &mut SoftState, dt: f64, speed_limit: f64) -> bool {
     let scale = (1.0 - model.desc.material.k_dp) / dt;
     let limit2 = speed_limit * speed_limit;
-    let mut ok = true;
     let SoftState { positions, velocities, previous, slots, .. } = state;
-    let mut finish = |v: &mut Vector, x: Vector, q: Vector| {
-        *v = (x - q) * scale;
-        ok &= x.is_finite() & (v.length_squared() <= limit2);
-    };
     match model.desc.stiffness {
-        LinkStiffness::Bullet => {
-            for (((v, x), q), s) in
-                velocities.iter_mut().zip(positions.iter_mut()).zip(previous.iter()).zip(slots.iter())
-            {
-                *x = Vector::new(s[0], s[1], s[2]);
-                finish(v, *x, *q);
-            }
-        }
+        LinkStiffness::Bullet => node_passes::finish_from_slots(positions, velocities, previous, slots, scale, limit2),
         LinkStiffness::Physical => {
+            let mut ok = true;
             for ((v, x), q) in velocities.iter_mut().zip(positions.iter()).zip(previous.iter()) {
-                finish(v, *x, *q);
+                *v = (*x - Vector::new(q[0], q[1], q[2])) * scale;
+                ok &= x.is_finite() & (v.length_squared() <= limit2);
             }
+            ok
         }
     }
-    ok
 }
