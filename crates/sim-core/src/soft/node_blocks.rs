@@ -44,6 +44,7 @@ pub(crate) fn bounds_of(positions: &[Vector]) -> Vec<BlockBounds> {
     positions
         .chunks(NODE_BLOCK)
         .map(|c| {
+            #[allow(clippy::eq_op, reason = "x − x is +0 for a finite x and NaN otherwise")]
             let nan = c.iter().fold(Vector::ZERO, |a, p| a + (*p - *p));
             let lo = c.iter().fold(Vector::INFINITY, |a, p| a.min(*p)) + nan;
             let hi = c.iter().fold(Vector::NEG_INFINITY, |a, p| a.max(*p)) + nan;

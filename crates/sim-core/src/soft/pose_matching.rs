@@ -130,7 +130,9 @@ fn match_nodes_generic(
             bounds.add(*x, Vector::new(q[0], q[1], q[2]));
             lo = lo.min(*x);
             hi = hi.max(*x);
-            nan += *x - *x;
+            #[allow(clippy::eq_op, reason = "x − x is +0 for a finite x and NaN otherwise")]
+            let poison = *x - *x;
+            nan += poison;
         }
         let (lo, hi) = (lo + nan, hi + nan);
         *block = BlockBounds { lo: [lo.x, lo.y, lo.z, 0.0], hi: [hi.x, hi.y, hi.z, 0.0] };
@@ -144,9 +146,9 @@ mod avx2 {
     use crate::math::{Matrix, Vector};
     use crate::soft::bullet_links::Slot;
     use core::arch::x86_64::{
-        __m256d, _mm_add_sd, _mm_cvtsd_f64, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd,
-        _mm256_hadd_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setr_pd, _mm256_setzero_pd,
-        _mm256_sub_pd,
+        __m256d, _mm_add_sd, _mm_cvtsd_f64, _mm_max_sd, _mm_set_sd, _mm256_add_pd, _mm256_castpd256_pd128,
+        _mm256_extractf128_pd, _mm256_hadd_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd,
+        _mm256_setr_pd, _mm256_setzero_pd, _mm256_sub_pd,
     };
 
     /// The matching pass on (x, y, z, 0) registers: goal = ((c₀·rx + c₁·ry) + c₂·rz) + com as
@@ -169,7 +171,7 @@ mod avx2 {
         let k = _mm256_set1_pd(k);
         let mut lo = _mm256_set1_pd(f64::INFINITY);
         let mut hi = _mm256_set1_pd(f64::NEG_INFINITY);
-        let mut motion2: f64 = 0.0;
+        let mut motion2 = _mm_set_sd(0.0);
         let b = NODE_BLOCK;
         let chunks =
             x.chunks_mut(b).zip(slots.chunks_mut(b)).zip(q.chunks(b)).zip(rest.chunks(b).zip(inv_mass.chunks(b)));
@@ -200,7 +202,9 @@ mod avx2 {
                 let sq = _mm256_mul_pd(d, d);
                 let h = _mm256_hadd_pd(sq, sq);
                 let len2 = _mm_add_sd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h));
-                motion2 = motion2.max(_mm_cvtsd_f64(len2));
+                // `maxsd` returns its second operand when either is NaN: a NaN |x − q|² is
+                // dropped, as `f64::max` drops it (the running maximum is never NaN).
+                motion2 = _mm_max_sd(len2, motion2);
             }
             *block = BlockBounds {
                 lo: bytemuck::cast(_mm256_add_pd(block_lo, nan)),
@@ -208,7 +212,7 @@ mod avx2 {
             };
         }
         let (lo, hi): ([f64; 4], [f64; 4]) = (bytemuck::cast::<__m256d, _>(lo), bytemuck::cast::<__m256d, _>(hi));
-        NodeBounds::new(Vector::new(lo[0], lo[1], lo[2]), Vector::new(hi[0], hi[1], hi[2]), motion2)
+        NodeBounds::new(Vector::new(lo[0], lo[1], lo[2]), Vector::new(hi[0], hi[1], hi[2]), _mm_cvtsd_f64(motion2))
     }
 }
 
