@@ -219,7 +219,7 @@ impl Frame {
 
 /// Finds node and face contacts of one soft body against every collider; `bounds` are the
 /// [`NodeBounds`] of its current positions, and a Bullet-mode body's slots must hold them
-/// (`solver::load_slots`). `blocks`, when given, are the bounds of its node blocks at these
+/// (`solver::load_slots`, or pose matching). `blocks`, when given, are the bounds of its node blocks at these
 /// positions (from pose matching), with which whole blocks are culled.
 // Out of line: one profile entry per stage (inlining them measured slightly more instructions).
 #[inline(never)]

@@ -76,9 +76,9 @@ pub(crate) fn load_slots(model: &SoftBodyModel, state: &mut SoftState) {
 
 /// The position iterations: `piterations` times all links, then one PGS pass over the contacts.
 ///
-/// Bullet-mode bodies run on the slots [`load_slots`] filled, links and contacts alike, so no
-/// node is copied between iterations; the slots then hold the final positions, which
-/// [`finish_velocities`] copies back in its pass over the nodes.
+/// Bullet-mode bodies run on the slots [`load_slots`] (or pose matching) filled, links and
+/// contacts alike, so no node is copied between iterations; the slots then hold the final
+/// positions, which [`finish_velocities`] copies back in its pass over the nodes.
 pub(crate) fn solve_positions(model: &SoftBodyModel, state: &mut SoftState, buffers: &mut ContactBuffers, dt: f64) {
     let iterations = model.desc.material.piterations;
     match model.desc.stiffness {
