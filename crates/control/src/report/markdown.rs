@@ -4,9 +4,9 @@ use super::Reproduction;
 use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING};
 use super::thesis::{
     THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_SINUSOID,
-    THESIS_SLIDING, THESIS_SWEEP_SPONGE,
+    THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
-use crate::experiment::{Body, Comparison, ConditionSummary, Controller, MIN_PAIRS, SweepResult};
+use crate::experiment::{Body, Comparison, ConditionSummary, Controller, MIN_PAIRS, Summary, SweepResult};
 use std::fmt::Write;
 
 fn n(v: Option<f64>) -> String {
@@ -59,22 +59,18 @@ fn safety(c: &ConditionSummary) -> String {
     format!("{}/{}/{}", c.aborted, c.penetrated, c.force_limit_exceeded)
 }
 
-/// The sliding table's row for the thesis's own sponge model, with its note.
-fn thesis_sponge_row(s: &mut String, r: &Reproduction) {
-    let summary = r.thesis_sponge_sliding_summary();
-    let Some(t) = THESIS_SLIDING.iter().find(|t| t.body == "sponge") else { return };
-    let find = |c: Controller| summary.conditions.iter().find(|x| x.controller == c);
+/// One row of the sliding table: `body`'s Cartesian and joint conditions in `summary`, beside
+/// the thesis's `t`, under `label`.
+fn sliding_row(s: &mut String, label: &str, t: &ThesisSliding, summary: &Summary, body: Body) {
+    let find = |c: Controller| summary.conditions.iter().find(|x| x.body == body && x.controller == c);
     let (cart, joint) = (find(Controller::ThesisCartesian), find(Controller::ThesisJoint));
-    if cart.is_none() && joint.is_none() {
-        return;
-    }
     let cmp = match (cart, joint) {
         (Some(a), Some(b)) => comparison_p(&summary.comparisons, &a.condition, &b.condition),
         _ => None,
     };
     let _ = writeln!(
         s,
-        "| sponge, thesis model† | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
+        "| {label} | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
         n(cart.and_then(|c| c.mean_abs_error_n)),
         t.cartesian_n,
         n(joint.and_then(|c| c.mean_abs_error_n)),
@@ -83,6 +79,16 @@ fn thesis_sponge_row(s: &mut String, r: &Reproduction) {
         cart.map_or("—".into(), safety),
         joint.map_or("—".into(), safety),
     );
+}
+
+/// The sliding table's row for the thesis's own sponge model, with its note.
+fn thesis_sponge_row(s: &mut String, r: &Reproduction) {
+    let summary = r.thesis_sponge_sliding_summary();
+    let Some(t) = THESIS_SLIDING.iter().find(|t| t.body == "sponge") else { return };
+    if summary.conditions.is_empty() {
+        return;
+    }
+    sliding_row(s, "sponge, thesis model†", t, &summary, Body::Sponge);
     let _ = writeln!(
         s,
         "\n† The thesis slid on `sponge_default.yaml`'s sponge: the hollow `Cheese.STL` box \
@@ -127,26 +133,9 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         "| body | Cartesian (ours) | Cartesian (thesis) | joint (ours) | joint (thesis) | p Cartesian vs joint | safety C / J |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-    for t in THESIS_SLIDING {
+    for t in &THESIS_SLIDING {
         let Some(body) = Body::parse(t.body) else { continue };
-        let find = |c: Controller| sliding.conditions.iter().find(|x| x.body == body && x.controller == c);
-        let (cart, joint) = (find(Controller::ThesisCartesian), find(Controller::ThesisJoint));
-        let cmp = match (cart, joint) {
-            (Some(a), Some(b)) => comparison_p(&sliding.comparisons, &a.condition, &b.condition),
-            _ => None,
-        };
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
-            t.body,
-            n(cart.and_then(|c| c.mean_abs_error_n)),
-            t.cartesian_n,
-            n(joint.and_then(|c| c.mean_abs_error_n)),
-            t.joint_n,
-            with_direction(p_cell(cmp), cmp, cart.map(|c| c.condition.as_str()), "Cartesian", "joint"),
-            cart.map_or("—".into(), safety),
-            joint.map_or("—".into(), safety),
-        );
+        sliding_row(&mut s, t.body, t, &sliding, body);
     }
     thesis_sponge_row(&mut s, r);
     let _ = writeln!(
