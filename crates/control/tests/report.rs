@@ -52,7 +52,6 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
         "## §4.3.1: approach",
         "## Test 3.1: sponge stiffness",
         "## Test 3.2: sponge lattice resolution",
-        "## Figures",
     ] {
         assert!(md.contains(heading), "report.md lacks '{heading}'");
     }
@@ -60,9 +59,12 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
     for thesis_number in ["| sponge |", "0.070", "| 0.8 |", "0.10", "0.0020", "| 3x3x2 |", "| 5x5x3 |"] {
         assert!(md.contains(thesis_number), "report.md lacks '{thesis_number}'");
     }
-    // One time-series figure per approach body, sliding condition, sinusoid run and sweep
-    // condition, plus box plots: sliding 1, kLST + kMT 2, mesh error + roughness 2.
-    let expected = 3 + 6 + 1 + 3 + 6 + 2 + 2 + 2;
+    // One time-series figure per approach body, sliding condition (lattice bodies 6, thesis
+    // sponge 2), sinusoid run, noisy-sensor body and sweep condition (kLST/kMT 6, surface
+    // grids 3, lattices 2); box plots: sliding 1, kLST + kMT 2, each mesh sweep's error +
+    // roughness 2 + 2; overlays: preview vs thesis PI per body 3, each mesh sweep 1 + 1; the
+    // sinusoid error against frequency 1.
+    let expected = 3 + (6 + 2) + 3 + 3 + (6 + 3 + 2) + 1 + 2 + (2 + 2) + 3 + (1 + 1) + 1;
     assert_eq!(files.figures.len(), expected, "figures: {:?}", files.figures);
     for f in &files.figures {
         let bytes = std::fs::read(f).expect("figure readable");
@@ -71,6 +73,13 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
         let name = f.strip_prefix(&dir).expect("figure inside the folder").to_string_lossy().replace('\\', "/");
         assert!(md.contains(&format!("]({name})")), "report.md does not link {name}");
     }
+    // Figures stand in the section they illustrate, none left over for the end.
+    let at = |needle: &str| md.find(needle).unwrap_or_else(|| panic!("report.md lacks '{needle}'"));
+    let preview = at("](figures/preview-sinusoid-sponge-5Hz.png)");
+    assert!(at("## Beyond the thesis") < preview && preview < at("## Realistic sensor"), "preview figure misplaced");
+    let overlay = at("](figures/surface-mesh-sweep-surface-overlay.png)");
+    assert!(at("## Test 3.2: thesis-like sponge") < overlay && overlay < at("## Test 3.2: sponge lattice"));
+    assert!(!md.contains("## Other figures"), "every figure has a section");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&files.summary).expect("summary readable")).expect("JSON");
     assert_eq!(json["stiffness_sweep"]["conditions"].as_array().map(Vec::len), Some(6));

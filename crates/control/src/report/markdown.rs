@@ -98,9 +98,34 @@ fn thesis_sponge_row(s: &mut String, r: &Reproduction) {
     );
 }
 
-/// The report's markdown; `figures` are paths relative to the report.
+/// The report's figures, each linked once, in the section it illustrates.
+struct FigureLinks<'a> {
+    figures: &'a [String],
+    linked: Vec<bool>,
+}
+
+impl<'a> FigureLinks<'a> {
+    fn new(figures: &'a [String]) -> Self {
+        Self { figures, linked: vec![false; figures.len()] }
+    }
+
+    /// Links every figure not linked yet whose file name starts with `prefix`.
+    fn link(&mut self, s: &mut String, prefix: &str) {
+        for (f, linked) in self.figures.iter().zip(self.linked.iter_mut()) {
+            let name = f.rsplit('/').next().unwrap_or(f);
+            if !*linked && name.starts_with(prefix) {
+                let _ = writeln!(s, "![{}]({f})\n", name.trim_end_matches(".png"));
+                *linked = true;
+            }
+        }
+    }
+}
+
+/// The report's markdown; `figures` are paths relative to the report, each linked in the
+/// section it belongs to (by its file name's prefix), any other one at the end.
 pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     let mut s = String::new();
+    let mut links = FigureLinks::new(figures);
     let o = &r.options;
     let _ = writeln!(s, "# probesim: reproduction of the thesis experiments\n");
     let _ = writeln!(
@@ -148,6 +173,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
          (its IK uses the desired X/Y while the outer joints lag) can make it the worse of the two.\n",
         o.control.insertion_stiffness
     );
+    links.link(&mut s, "sliding-");
 
     let sinusoid = r.sinusoid_summary();
     let settle = crate::experiment::SinusoidOptions::default().settle_s;
@@ -188,8 +214,11 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         );
     }
 
+    links.link(&mut s, "sinusoid-");
     preview_section(&mut s, r);
+    links.link(&mut s, "preview-");
     noisy_section(&mut s, r);
+    links.link(&mut s, "noisy-");
 
     let approach = r.approach_summary();
     let _ = writeln!(s, "\n## §4.3.1: approach to 2 N, hold, then 1.5 N and 1 N\n");
@@ -208,6 +237,8 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         );
     }
 
+    links.link(&mut s, "approach-");
+
     let _ = writeln!(s, "\n## Test 3.1: sponge stiffness, Cartesian sliding at 2 N\n");
     let _ = writeln!(
         s,
@@ -221,6 +252,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     );
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
+    links.link(&mut s, "stiffness-sweep-");
 
     let _ = writeln!(s, "\n## Test 3.2: thesis-like sponge, coarse vs refined surface mesh\n");
     let _ = writeln!(
@@ -248,6 +280,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         let _ = writeln!(s, "- {line}");
     }
     let _ = writeln!(s, "\n{THESIS_MESH_FILES}");
+    links.link(&mut s, "surface-mesh-sweep-");
 
     if !r.mesh.conditions.is_empty() {
         let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
@@ -257,11 +290,12 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
              lattice edges dominate the smoothness metric.\n"
         );
         mesh_table(&mut s, &r.mesh, "lattice");
+        links.link(&mut s, "mesh-sweep-");
     }
 
-    let _ = writeln!(s, "\n## Figures\n");
-    for f in figures {
-        let _ = writeln!(s, "![{f}]({f})\n");
+    if links.linked.contains(&false) {
+        let _ = writeln!(s, "\n## Other figures\n");
+        links.link(&mut s, "");
     }
     s
 }

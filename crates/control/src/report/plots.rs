@@ -2,7 +2,7 @@
 //! box plots of the error integral per condition.
 
 use super::{ReportError, Reproduction};
-use crate::experiment::{Run, SweepResult};
+use crate::experiment::{Body, Controller, Run, SweepResult};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
@@ -117,6 +117,96 @@ pub fn time_series_plot(path: &Path, title: &str, run: &Run) -> Result<(), Repor
     root.present().map_err(|e| err(e.to_string()))
 }
 
+/// Colours of overlaid runs, in order.
+const TRACES: [RGBColor; 4] = [READ, RGBColor(0, 150, 70), RGBColor(140, 60, 170), RGBColor(230, 140, 0)];
+
+/// Several runs against one target, overlaid as the thesis compares conditions (Fig. 5.6):
+/// the first run's target and every run's force, then every run's |F − F*|, each from the end
+/// of its own approach. `raw` plots the unfiltered sensor force instead of the filtered one.
+pub fn overlay_plot(path: &Path, title: &str, traces: &[(String, &Run)], raw: bool) -> Result<(), ReportError> {
+    let err = plot_error(path);
+    register_font().map_err(&err)?;
+    let force = |r: &crate::experiment::Row| if raw { r.f_raw } else { r.f_read };
+    fn after(run: &Run) -> impl Iterator<Item = (f64, &crate::experiment::Row)> {
+        let start = run.approach_reached_s.unwrap_or(0.0);
+        run.rows.iter().filter(move |r| r.t >= start).map(move |r| (r.t - start, r))
+    }
+    let mut forces: Vec<Series> = Vec::new();
+    if let Some((_, first)) = traces.first() {
+        forces.push(("F desired", DESIRED, after(first).map(|(t, r)| (t, r.f_target)).collect()));
+    }
+    let mut errors: Vec<Series> = Vec::new();
+    for ((name, run), colour) in traces.iter().zip(TRACES.iter().cycle()) {
+        forces.push((name.as_str(), *colour, after(run).map(|(t, r)| (t, force(r))).collect()));
+        errors.push((name.as_str(), *colour, after(run).map(|(t, r)| (t, (force(r) - r.f_target).abs())).collect()));
+    }
+    let which = if raw { "F_raw" } else { "F" };
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let areas = root.split_evenly((2, 1));
+    panel(&areas[0], Some(title), &format!("{which} (N)"), &forces).map_err(&err)?;
+    panel(&areas[1], None, &format!("|{which} − F*| (N)"), &errors).map_err(&err)?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// One line per named series of (frequency in Hz, value) points on a logarithmic frequency
+/// axis, y axis `y_desc`: how an error grows with the target's frequency.
+pub fn frequency_plot(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), ReportError> {
+    let err = plot_error(path);
+    register_font().map_err(&err)?;
+    let xs = || series.iter().flat_map(|s| s.1.iter().map(|p| p.0)).filter(|f| *f > 0.0);
+    let (f0, f1) = (xs().fold(f64::INFINITY, f64::min), xs().fold(0.0, f64::max));
+    let (f0, f1) = if f0.is_finite() && f1 > 0.0 { (f0 / 1.5, f1 * 1.5) } else { (0.1, 10.0) };
+    // At least a decade, so that the axis carries labelled ticks.
+    let spread = (10.0 / (f1 / f0)).max(1.0).sqrt();
+    let (f0, f1) = (f0 / spread, f1 * spread);
+    let (y0, y1) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)).chain([0.0]));
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT_FAMILY, 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((f0..f1).log_scale(), y0..y1)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("target frequency (Hz)")
+        .y_desc(y_desc)
+        .label_style((FONT_FAMILY, 12))
+        .axis_desc_style((FONT_FAMILY, 13))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for ((name, points), colour) in series.iter().zip(TRACES.iter().cycle()) {
+        let colour = *colour;
+        let mut points: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.0 > 0.0 && p.1.is_finite()).collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT_FAMILY, 12))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
 /// Quartiles by linear interpolation between order statistics (type 7, R's default).
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     let h = (sorted.len() - 1) as f64 * q;
@@ -217,7 +307,7 @@ fn sweep_figures(dir: &Path, sweep: &SweepResult, files: &mut Vec<PathBuf>) -> R
         let path = dir.join(format!("{}-{p}-box.png", sweep.experiment));
         box_plot(&path, &format!("{}: ∫|F − F*| dt per {p}", sweep.experiment), "∫|F − F*| dt (N·s)", &groups)?;
         files.push(path);
-        if sweep.experiment == "mesh-sweep" {
+        if sweep.experiment.ends_with("mesh-sweep") {
             let groups: Vec<(String, Vec<f64>)> = sweep
                 .conditions
                 .iter()
@@ -225,8 +315,21 @@ fn sweep_figures(dir: &Path, sweep: &SweepResult, files: &mut Vec<PathBuf>) -> R
                 .map(|c| (c.value.clone(), c.force_roughness_n.clone()))
                 .collect();
             let path = dir.join(format!("{}-{p}-roughness-box.png", sweep.experiment));
-            box_plot(&path, "mesh-sweep: RMS tick-to-tick ΔF", "RMS ΔF per tick (N)", &groups)?;
+            box_plot(&path, &format!("{}: RMS tick-to-tick ΔF", sweep.experiment), "RMS ΔF per tick (N)", &groups)?;
             files.push(path);
+            // The thesis judged smoothness by eye on the force traces: coarse and fine, overlaid.
+            let traces: Vec<(String, &Run)> = sweep
+                .conditions
+                .iter()
+                .filter(|c| c.parameter == p)
+                .filter_map(|c| first_run(&c.runs, |_| true).map(|run| (format!("{p} {}", c.value), run)))
+                .collect();
+            if traces.len() > 1 {
+                let path = dir.join(format!("{}-{p}-overlay.png", sweep.experiment));
+                let title = format!("{}: force of run {} per {p}", sweep.experiment, traces[0].1.index);
+                overlay_plot(&path, &title, &traces, false)?;
+                files.push(path);
+            }
         }
     }
     Ok(())
@@ -252,10 +355,25 @@ pub(crate) fn draw_all(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, Rep
             files.push(path);
         }
     }
+    let thesis_sponge = r.thesis_sponge_sliding_summary();
+    for c in &thesis_sponge.conditions {
+        if let Some(run) = first_run(&r.thesis_sponge_sliding, |x| x.controller == c.controller) {
+            let path = dir.join(format!("sliding-thesis-sponge-{}.png", c.controller.name()));
+            let title = format!("{} control at 2 N: sponge, thesis model, run {}", c.controller.name(), run.index);
+            time_series_plot(&path, &title, run)?;
+            files.push(path);
+        }
+    }
     let groups: Vec<(String, Vec<f64>)> = summary
         .conditions
         .iter()
         .map(|c| (format!("{} {}", c.body.name(), c.controller.name()), c.error_integral_ns.clone()))
+        .chain(
+            thesis_sponge
+                .conditions
+                .iter()
+                .map(|c| (format!("sponge† {}", c.controller.name()), c.error_integral_ns.clone())),
+        )
         .collect();
     let path = dir.join("sliding-box.png");
     box_plot(&path, "sliding at 2 N: ∫|F − F*| dt", "∫|F − F*| dt (N·s)", &groups)?;
@@ -266,7 +384,46 @@ pub(crate) fn draw_all(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, Rep
         time_series_plot(&path, &format!("sinusoid {f} Hz: {}", run.body.name()), run)?;
         files.push(path);
     }
+    let sinusoid = r.sinusoid_summary();
+    let series: Vec<(String, Vec<(f64, f64)>)> = Body::ALL
+        .into_iter()
+        .map(|body| {
+            let points = sinusoid
+                .conditions
+                .iter()
+                .filter(|c| c.body == body)
+                .filter_map(|c| Some((c.frequency_hz?, c.mean_abs_error_n?)))
+                .collect();
+            (body.name().to_string(), points)
+        })
+        .filter(|(_, points): &(String, Vec<_>)| !points.is_empty())
+        .collect();
+    if !series.is_empty() {
+        let path = dir.join("sinusoid-error-vs-frequency.png");
+        frequency_plot(&path, "Test 2.2: thesis PI, mean |F − F*| (filtered)", "mean |F − F*| (N)", &series)?;
+        files.push(path);
+    }
+    for body in Body::ALL {
+        let of = |controller| first_run(&r.preview_sinusoid, |x| x.body == body && x.controller == controller);
+        if let (Some(preview), Some(thesis)) = (of(Controller::Preview), of(Controller::ThesisCartesian)) {
+            let f = preview.frequency_hz.unwrap_or(0.0);
+            let path = dir.join(format!("preview-sinusoid-{}-{f}Hz.png", body.name()));
+            let title = format!("2 + 0.5 sin, {f} Hz: {}, run {}, unfiltered force", body.name(), preview.index);
+            let traces = [("preview law".to_string(), preview), ("thesis PI".to_string(), thesis)];
+            overlay_plot(&path, &title, &traces, true)?;
+            files.push(path);
+        }
+    }
+    for body in Body::ALL {
+        if let Some(run) = first_run(&r.noisy_sliding, |x| x.body == body) {
+            let path = dir.join(format!("noisy-sliding-{}.png", body.name()));
+            let title = format!("noisy, late sensor, cartesian at 2 N: {}, run {}", body.name(), run.index);
+            time_series_plot(&path, &title, run)?;
+            files.push(path);
+        }
+    }
     sweep_figures(dir, &r.stiffness, &mut files)?;
+    sweep_figures(dir, &r.surface_mesh, &mut files)?;
     sweep_figures(dir, &r.mesh, &mut files)?;
     Ok(files)
 }
