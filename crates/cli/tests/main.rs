@@ -2,6 +2,7 @@
 //! one per file, which was a large part of a cold `scripts/test` on a 2-core machine.
 //! Each file below is a module; add new test files here.
 
+mod bench_cli;
 mod psm_cli;
 mod record_cli;
 mod record_experiment;
