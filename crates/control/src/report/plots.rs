@@ -191,13 +191,8 @@ pub fn frequency_plot(
     let (y0, y1) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)).chain([0.0]));
     let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT_FAMILY, 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d((f0..f1).log_scale(), y0..y1)
-        .map_err(|e| err(e.to_string()))?;
+    let mut chart =
+        titled_chart(&root, title).build_cartesian_2d((f0..f1).log_scale(), y0..y1).map_err(|e| err(e.to_string()))?;
     chart
         .configure_mesh()
         .x_desc("target frequency (Hz)")
@@ -219,6 +214,16 @@ pub fn frequency_plot(
     root.present().map_err(|e| err(e.to_string()))
 }
 
+/// The frame of a whole-figure chart: `title` on top, room for the axis labels.
+fn titled_chart<'a, 'b, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    title: &'b str,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(root);
+    builder.caption(title, (FONT_FAMILY, 18)).margin(12).x_label_area_size(40).y_label_area_size(70);
+    builder
+}
+
 /// Quartiles by linear interpolation between order statistics (type 7, R's default).
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     let h = (sorted.len() - 1) as f64 * q;
@@ -237,13 +242,8 @@ pub fn box_plot(path: &Path, title: &str, y_desc: &str, groups: &[(String, Vec<f
     let n = groups.len().max(1) as f64;
     let root = BitMapBackend::new(path, (200 + 170 * groups.len() as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT_FAMILY, 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
-        .map_err(|e| err(e.to_string()))?;
+    let mut chart =
+        titled_chart(&root, title).build_cartesian_2d(-0.5..n - 0.5, y0..y1).map_err(|e| err(e.to_string()))?;
     chart
         .configure_mesh()
         .disable_x_mesh()
