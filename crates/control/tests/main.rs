@@ -2,6 +2,7 @@
 //! one per file, which was a large part of a cold `scripts/test` on a 2-core machine.
 //! Each file below is a module; add new test files here.
 
+mod cylinder_reference;
 mod env;
 mod experiments;
 mod joint_space;

@@ -34,9 +34,13 @@ pub const SURFACE_SPONGE_RCM_ABOVE: f64 = 0.11;
 /// lowest point of a sagged sponge's top in it, not only over the start point (the refined
 /// grid's settled top undulates by 2.1 cm in it).
 pub const WORK_AREA: [[f64; 2]; 2] = [[-0.09, 0.08], [-0.04, 0.09]];
-/// Tilt of the cylinder's top about the world x axis (rad): "slightly rotated" Cyl02; 3° makes
-/// the top rise 6.8 mm over the path's 13 cm extent in y.
-pub const CYLINDER_TILT: f64 = 3.0 * std::f64::consts::PI / 180.0;
+/// Tilt of the cylinder's top about the base x axis (rad), as the thesis's "slightly rotated"
+/// Cyl02 lies under its PSM. `Cyl02.STL`'s top face has the normal (0.07714, 0.00030, 0.99702)
+/// in the mesh frame, 4.42° from vertical; `cyl.yaml` yaws the body by 4.71 rad and
+/// `PSM_cyl.yaml` the base link by 3.14 rad, so in the PSM base frame (the base link's axes,
+/// [`PsmBase::from_adf_base_link`]) the normal is (−0.0002, +0.0771, 0.9970): the top falls
+/// towards +y, by 1.0 cm over the path's 13 cm extent in y.
+pub const CYLINDER_TILT: f64 = -4.424 * std::f64::consts::PI / 180.0;
 
 /// A thesis body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]

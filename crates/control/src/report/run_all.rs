@@ -16,9 +16,9 @@ pub const DEFAULT_RUNS: usize = 10;
 /// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
-pub const DEFAULT_TIMING: &str = "measured 2026-12-18 with every condition (257 runs, 45 figures): 8 min 57 s \
-     and 9 min 29 s wall (1011 s and 1087 s CPU, identical results) in two runs on an otherwise idle 2-core \
-     machine, release build";
+pub const DEFAULT_TIMING: &str = "measured with every condition (257 runs, 45 figures) on otherwise idle \
+     2-core machines, release build: 4 min 27 s wall (506 s CPU) on 2026-12-21; 8 min 57 s and 9 min 29 s \
+     (1011 s and 1087 s CPU) on the slower machine of 2026-12-18";
 
 /// Default runs per condition of the beyond-thesis comparisons (preview law vs thesis PI) and
 /// of the noisy-sensor condition: 6 is the fewest pairs for which the exact two-sided Wilcoxon
