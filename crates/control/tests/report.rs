@@ -60,11 +60,11 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
         assert!(md.contains(thesis_number), "report.md lacks '{thesis_number}'");
     }
     // One time-series figure per approach body, sliding condition (lattice bodies 6, thesis
-    // sponge 2), sinusoid run, noisy-sensor body and sweep condition (kLST/kMT 6, surface
-    // grids 3, lattices 2); box plots: sliding 1, kLST + kMT 2, each mesh sweep's error +
-    // roughness 2 + 2; overlays: preview vs thesis PI per body 3, each mesh sweep 1 + 1; the
-    // sinusoid error against frequency 1.
-    let expected = 3 + (6 + 2) + 3 + 3 + (6 + 3 + 2) + 1 + 2 + (2 + 2) + 3 + (1 + 1) + 1;
+    // sponge 2), sinusoid run, noisy-sensor body and sweep condition (kLST/kMT 6 with node and
+    // 6 with cluster contact, surface grids 3, lattices 2); box plots: sliding 1, kLST + kMT 2
+    // per contact, each mesh sweep's error + roughness 2 + 2; overlays: preview vs thesis PI
+    // per body 3, each mesh sweep 1 + 1; the sinusoid error against frequency 1.
+    let expected = 3 + (6 + 2) + 3 + 3 + (6 + 6 + 3 + 2) + 1 + (2 + 2) + (2 + 2) + 3 + (1 + 1) + 1;
     assert_eq!(files.figures.len(), expected, "figures: {:?}", files.figures);
     for f in &files.figures {
         let bytes = std::fs::read(f).expect("figure readable");
@@ -79,10 +79,14 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
     assert!(at("## Beyond the thesis") < preview && preview < at("## Realistic sensor"), "preview figure misplaced");
     let overlay = at("](figures/surface-mesh-sweep-surface-overlay.png)");
     assert!(at("## Test 3.2: thesis-like sponge") < overlay && overlay < at("## Test 3.2: sponge lattice"));
+    let cluster_box = at("](figures/cluster-stiffness-sweep-kMT-box.png)");
+    assert!(at("### Test 3.1 with the thesis files' cluster contact") < cluster_box && cluster_box < at("## Test 3.2"));
     assert!(!md.contains("## Other figures"), "every figure has a section");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&files.summary).expect("summary readable")).expect("JSON");
     assert_eq!(json["stiffness_sweep"]["conditions"].as_array().map(Vec::len), Some(6));
+    assert_eq!(json["stiffness_sweep_clusters"]["experiment"], "cluster-stiffness-sweep");
+    assert_eq!(json["stiffness_sweep_clusters"]["conditions"].as_array().map(Vec::len), Some(6));
     assert_eq!(json["mesh_sweep"]["conditions"].as_array().map(Vec::len), Some(2));
     // Every run's rows are in a CSV of its own, with the experiment CSV's header.
     assert_eq!(files.csvs.len(), r.all_runs().len(), "one CSV per run");

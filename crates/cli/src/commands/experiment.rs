@@ -7,6 +7,7 @@ use control::experiment::{
     StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, summarize, write_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
+use sim_core::model::RigidContact;
 use std::path::{Path, PathBuf};
 
 /// Which experiment.
@@ -53,6 +54,25 @@ pub enum BodyArg {
     Cloth,
 }
 
+/// How the thesis-like sponge of the Test 3 sweeps meets the probe and the table.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpongeContactArg {
+    /// Node by node (Bullet's SDF_RS) with sphere-vs-face contacts.
+    Nodes,
+    /// Bullet's CL_RS with one rigid cluster per surface triangle, as the thesis files ask
+    /// (`flags: 18`, `clusters: 0`).
+    Clusters,
+}
+
+impl SpongeContactArg {
+    fn contact(self) -> RigidContact {
+        match self {
+            Self::Nodes => RigidContact::Nodes,
+            Self::Clusters => RigidContact::Clusters,
+        }
+    }
+}
+
 /// A controller family on the command line.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ControllerArg {
@@ -71,7 +91,8 @@ pub enum ControllerArg {
 probesim experiment approach --body cylinder\n  \
 probesim experiment cartesian --runs 10 --out results   # Cartesian and joint, all bodies, Wilcoxon\n  \
 probesim experiment joint --body sponge --runs 3 --segment-s 2\n  \
-probesim experiment sinusoid --body cloth --controller adaptive\n\n\
+probesim experiment sinusoid --body cloth --controller adaptive\n  \
+probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
 and prints the summary's path. Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
@@ -118,6 +139,9 @@ pub struct ExperimentArgs {
     /// Insertion servo stiffness (N/m) of the simulated arm's position loop.
     #[arg(long, default_value_t = 200.0)]
     insertion_stiffness: f64,
+    /// Contact of the thesis-like sponge in stiffness-sweep and in mesh-sweep's surface grids.
+    #[arg(long, value_enum, default_value = "nodes")]
+    sponge_contact: SpongeContactArg,
     /// Write an MCAP recording of one run to FILE (see below); replaced if it exists.
     #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
@@ -291,13 +315,18 @@ fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::
     };
     let runs = sliding.runs;
     let results: Vec<SweepResult> = if args.name == ExperimentName::StiffnessSweep {
-        let options = StiffnessSweepOptions { sliding, ..Default::default() };
+        let mut options = StiffnessSweepOptions { sliding, ..Default::default() };
+        options.sponge.rigid_contact = args.sponge_contact.contact();
         let bar = progress_bar((options.k_lst.len() + options.k_mt.len()) * runs, args.name.name());
         let result = experiment::stiffness_sweep(&options, &|| bar.inc(1));
         bar.finish_and_clear();
         vec![result.map_err(usage)?]
     } else {
-        let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..Default::default() };
+        let surface = SurfaceMeshSweepOptions {
+            sliding: sliding.clone(),
+            rigid_contact: args.sponge_contact.contact(),
+            ..Default::default()
+        };
         let lattice = MeshSweepOptions { sliding, ..Default::default() };
         let bar = progress_bar(
             (surface.counts.len() + surface.k_mt_variants.len() + lattice.counts.len()) * runs,

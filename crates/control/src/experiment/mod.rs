@@ -37,7 +37,8 @@ pub use scene::{
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
-    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, surface_mesh_sweep,
+    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, stiffness_sweep_name,
+    surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;

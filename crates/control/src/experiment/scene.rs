@@ -151,9 +151,10 @@ impl Default for SpongeSpec {
 impl SpongeSpec {
     /// The thesis-like hollow sponge ([`SpongeShape::ThesisSurface`]) with `counts` grid nodes,
     /// the thesis sponge's material and node contact. `sponge_default.yaml` asks for Bullet's
-    /// cluster contact (`flags: 18`, `clusters: 0`), available as [`RigidContact::Clusters`];
-    /// it reproduces the thesis's stiffness trends but its one-step impulses reach 10–40 N on
-    /// the softer conditions, beyond the 6 N safety limit (see the Test 3 notes).
+    /// cluster contact (`flags: 18`, `clusters: 0`), available as [`RigidContact::Clusters`]:
+    /// with it Test 3.1 shows the thesis's stiffness trends (`probesim reproduce` runs both),
+    /// but Tests 1–2 on this sponge track worse than the thesis (0.087 N Cartesian) and the
+    /// refined grid of Test 3.2 loses runs, so node contact stays the default.
     pub fn thesis_surface(counts: [usize; 3]) -> Self {
         Self {
             counts,

@@ -139,7 +139,7 @@ pub struct SweepCondition {
 /// A sweep's conditions and the paired comparisons between them.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepResult {
-    /// "stiffness-sweep" or "mesh-sweep".
+    /// "stiffness-sweep", "cluster-stiffness-sweep", "mesh-sweep" or "surface-mesh-sweep".
     pub experiment: &'static str,
     /// Conditions, in sweep order.
     pub conditions: Vec<SweepCondition>,
@@ -171,6 +171,7 @@ fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError
 
 /// Test 3.1: Cartesian sliding at 2 N on `options.sponge` for each kLST (at its kMT) and each
 /// kMT (at its kLST), `sliding.runs` paired runs each. Either list may be empty, not both.
+/// Named per [`stiffness_sweep_name`].
 pub fn stiffness_sweep(
     options: &StiffnessSweepOptions,
     progress: &(dyn Fn() + Sync),
@@ -192,7 +193,17 @@ pub fn stiffness_sweep(
         s.material.k_mt = k;
         specs.push(("kMT", format!("{k}"), s));
     }
-    run_sweep("stiffness-sweep", &options.sliding, specs, progress)
+    run_sweep(stiffness_sweep_name(options.sponge.rigid_contact), &options.sliding, specs, progress)
+}
+
+/// The experiment name (and figure, CSV folder prefix) of a stiffness sweep with `contact`:
+/// "stiffness-sweep" with node contact, "cluster-stiffness-sweep" with Bullet's cluster contact,
+/// so both can stand in one reproduction.
+pub fn stiffness_sweep_name(contact: RigidContact) -> &'static str {
+    match contact {
+        RigidContact::Nodes => "stiffness-sweep",
+        RigidContact::Clusters => "cluster-stiffness-sweep",
+    }
 }
 
 /// Test 3.2: Cartesian sliding at 2 N on sponges of the same size and material with each

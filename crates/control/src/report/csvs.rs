@@ -5,7 +5,7 @@
 //! replot or re-analyse any number of the report from the rows it came from.
 
 use super::{ReportError, Reproduction};
-use crate::experiment::{Run, SweepResult, write_csv};
+use crate::experiment::{Run, write_csv};
 use std::path::{Path, PathBuf};
 
 /// Writes every run's rows under `dir/runs/`; returns the files written.
@@ -31,8 +31,8 @@ pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf
             written.push(write_one(&folder, &file, run)?);
         }
     }
-    let sweeps: [&SweepResult; 3] = [&r.stiffness, &r.surface_mesh, &r.mesh];
-    for (sweep, condition) in sweeps.iter().flat_map(|s| s.conditions.iter().map(move |c| (s.experiment, c))) {
+    let sweeps = [&r.stiffness, &r.surface_mesh, &r.mesh].into_iter().chain(r.cluster_stiffness.as_ref());
+    for (sweep, condition) in sweeps.flat_map(|s| s.conditions.iter().map(move |c| (s.experiment, c))) {
         let folder = root.join(sweep).join(format!("{}-{}", condition.parameter, condition.value));
         for run in &condition.runs {
             written.push(write_one(&folder, &format!("run-{}.csv", run.index), run)?);

@@ -253,6 +253,19 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
     sweep_table(&mut s, &r.stiffness, "kMT", &THESIS_KMT, &THESIS_KMT_P);
     links.link(&mut s, "stiffness-sweep-");
+    if let Some(sweep) = &r.cluster_stiffness {
+        let _ = writeln!(s, "\n### Test 3.1 with the thesis files' cluster contact\n");
+        let _ = writeln!(
+            s,
+            "The same sponge, runs and paths, meeting the probe and the table as `sponge_default.yaml` \
+             asks (`flags: 18`, Bullet's CL_RS, with `clusters: 0`: every surface triangle a rigid \
+             cluster of its three nodes, joined to the collider by an impulse joint) instead of node by \
+             node. The safety section covers these runs too.\n"
+        );
+        sweep_table(&mut s, sweep, "kLST", &THESIS_KLST, &THESIS_KLST_P);
+        sweep_table(&mut s, sweep, "kMT", &THESIS_KMT, &THESIS_KMT_P);
+        links.link(&mut s, &format!("{}-", sweep.experiment));
+    }
 
     let _ = writeln!(s, "\n## Test 3.2: thesis-like sponge, coarse vs refined surface mesh\n");
     let _ = writeln!(

@@ -6,6 +6,7 @@ use crate::experiment::{
     SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE,
     summarize,
 };
+use sim_core::model::RigidContact;
 use std::time::Instant;
 
 /// Default runs per sliding and sweep condition of a reproduction.
@@ -16,9 +17,10 @@ pub const DEFAULT_RUNS: usize = 10;
 /// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
-pub const DEFAULT_TIMING: &str = "measured with every condition (257 runs, 45 figures) on otherwise idle \
-     2-core machines, release build: 4 min 27 s wall (506 s CPU) on 2026-12-21; 8 min 57 s and 9 min 29 s \
-     (1011 s and 1087 s CPU) on the slower machine of 2026-12-18";
+pub const DEFAULT_TIMING: &str = "measured with every condition (317 runs, 53 figures) on an otherwise idle \
+     2-core machine, release build: 6 min 44 s wall (772 s CPU) on 2026-12-21. Without the cluster-contact \
+     Test 3.1 (257 runs) the same machine took 4 min 27 s, and the slower machine of 2026-12-18 took \
+     8 min 57 s and 9 min 29 s";
 
 /// Default runs per condition of the beyond-thesis comparisons (preview law vs thesis PI) and
 /// of the noisy-sensor condition: 6 is the fewest pairs for which the exact two-sided Wilcoxon
@@ -57,6 +59,10 @@ pub struct ReproduceOptions {
     pub preview_frequencies_hz: Vec<f64>,
     /// The realistic sensor of the noisy condition (thesis Cartesian law, sliding).
     pub noisy_sensor: SensorModelConfig,
+    /// Also run Test 3.1 with the thesis files' Bullet cluster contact (`sponge_default.yaml`:
+    /// `flags: 18`, `clusters: 0`, see [`RigidContact::Clusters`]) besides node contact.
+    /// Default on.
+    pub cluster_stiffness_sweep: bool,
 }
 
 impl Default for ReproduceOptions {
@@ -77,6 +83,7 @@ impl Default for ReproduceOptions {
             // The issue's realistic sensor: σ = 0.05 N per axis and 10 ms (10 physics steps)
             // of latency.
             noisy_sensor: SensorModelConfig { noise_std: 0.05, latency_steps: 10, ..SensorModelConfig::default() },
+            cluster_stiffness_sweep: true,
         }
     }
 }
@@ -90,7 +97,7 @@ impl ReproduceOptions {
             + bodies * 2 * self.runs
             + 2 * self.runs
             + bodies * self.frequencies_hz.len()
-            + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
+            + (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs * if self.cluster_stiffness_sweep { 2 } else { 1 }
             + self.mesh_counts.len() * self.runs
             + (self.surface_mesh_counts.len() + self.surface_mesh_k_mt.len()) * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
@@ -129,8 +136,11 @@ pub struct Reproduction {
     pub preview_sinusoid: Vec<Run>,
     /// Thesis Cartesian sliding with the noisy, late sensor.
     pub noisy_sliding: Vec<Run>,
-    /// Test 3.1.
+    /// Test 3.1, node contact.
     pub stiffness: SweepResult,
+    /// Test 3.1 with the thesis files' cluster contact, if
+    /// [`ReproduceOptions::cluster_stiffness_sweep`].
+    pub cluster_stiffness: Option<SweepResult>,
     /// Test 3.2, lattice resolutions.
     pub mesh: SweepResult,
     /// Test 3.2, the thesis-like sponge meshed coarse and refined.
@@ -177,6 +187,7 @@ impl Reproduction {
             .stiffness
             .conditions
             .iter()
+            .chain(self.cluster_stiffness.iter().flat_map(|s| &s.conditions))
             .chain(&self.surface_mesh.conditions)
             .chain(&self.mesh.conditions)
             .flat_map(|c| c.runs.iter());
@@ -239,6 +250,13 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let sinusoid = experiment::sinusoid(&Body::ALL, &[Controller::ThesisCartesian], &sinusoid_options, progress)?;
     let stiffness_options = StiffnessSweepOptions { sliding: sliding_options.clone(), ..Default::default() };
     let stiffness = experiment::stiffness_sweep(&stiffness_options, progress)?;
+    let cluster_stiffness = if options.cluster_stiffness_sweep {
+        let mut cluster_options = stiffness_options.clone();
+        cluster_options.sponge.rigid_contact = RigidContact::Clusters;
+        Some(experiment::stiffness_sweep(&cluster_options, progress)?)
+    } else {
+        None
+    };
     let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
     let mesh = if options.mesh_counts.is_empty() {
         SweepResult {
@@ -280,6 +298,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         thesis_sponge_sliding,
         sinusoid,
         stiffness,
+        cluster_stiffness,
         mesh,
         surface_mesh,
         preview_sliding,
@@ -308,6 +327,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "extra_runs": o.extra_runs,
             "preview_frequencies_hz": o.preview_frequencies_hz,
             "noisy_sensor": { "noise_std_N": o.noisy_sensor.noise_std, "latency_steps": o.noisy_sensor.latency_steps },
+            "cluster_stiffness_sweep": o.cluster_stiffness_sweep,
         },
         "wall_s": r.wall_s,
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
@@ -315,6 +335,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "sliding_thesis_sponge": { "summary": r.thesis_sponge_sliding_summary(), "runs": r.thesis_sponge_sliding },
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
+        "stiffness_sweep_clusters": r.cluster_stiffness,
         "mesh_sweep": r.mesh,
         "surface_mesh_sweep": r.surface_mesh,
         "preview": { "summary": r.preview_summary(), "sliding_runs": r.preview_sliding, "sinusoid_runs": r.preview_sinusoid },
