@@ -11,7 +11,8 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
 probesim reproduce --out results\n  \
-probesim reproduce --runs 10 --segment-s 6   # the thesis's sizes (slow)\n\n\
+probesim reproduce --runs 10 --segment-s 6   # the thesis's sizes (slow)\n  \
+probesim reproduce --no-cluster-sweep          # skip Test 3.1 with cluster contact (~1/3 less time)\n\n\
 Runs approach, joint, cartesian, sinusoid, stiffness-sweep and mesh-sweep and writes\n\
 DIR/report.md, DIR/summary.json, DIR/figures/*.png and every run's rows as\n\
 DIR/runs/<part>/<body>/<controller>/run-<k>.csv (sweeps: DIR/runs/<sweep>/<condition>/);\n\
@@ -31,6 +32,10 @@ pub struct ReproduceArgs {
     /// Base seed of the path offsets and sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Skip Test 3.1 with the thesis files' cluster contact (60 of the 317 default runs, about a
+    /// third of the time); node-contact Test 3.1 still runs.
+    #[arg(long)]
+    no_cluster_sweep: bool,
 }
 
 fn cli_error(e: ReportError) -> CliError {
@@ -50,8 +55,13 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn std::io::Write) -> Result<(), Cli
     if !(args.segment_s.is_finite() && args.segment_s > 0.0 && args.segment_s <= 600.0) {
         return Err(CliError::Usage(format!("--segment-s must be in (0, 600] s, got {}", args.segment_s)));
     }
-    let mut options =
-        ReproduceOptions { runs: args.runs, segment_s: args.segment_s, seed: args.seed, ..Default::default() };
+    let mut options = ReproduceOptions {
+        runs: args.runs,
+        segment_s: args.segment_s,
+        seed: args.seed,
+        cluster_stiffness_sweep: !args.no_cluster_sweep,
+        ..Default::default()
+    };
     options.control.sensor.seed = args.seed;
     let bar = ProgressBar::new(options.total_runs() as u64);
     if let Ok(style) =
