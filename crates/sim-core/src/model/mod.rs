@@ -142,6 +142,10 @@ pub struct SoftBodyModel {
     pub(crate) total_mass: f64,
     /// One cluster per surface triangle in [`RigidContact::Clusters`] mode, else empty.
     pub(crate) clusters: Vec<cluster::ClusterModel>,
+    /// The clusters' nodes, in blocks for culling by box (as `face_blocks` for the faces).
+    pub(crate) cluster_blocks: FaceBlocks,
+    /// Each cluster's three nodes, in cluster order (what `cluster_blocks` was built from).
+    pub(crate) cluster_nodes: Vec<[u32; 3]>,
 }
 
 impl SoftBodyModel {
@@ -185,7 +189,20 @@ impl SoftBodyModel {
             RigidContact::Nodes => Vec::new(),
         };
         let face_blocks = FaceBlocks::new(&desc.triangles);
-        Self { desc, inv_mass, links, link_blocks, rest_relative, face_blocks, total_mass, clusters }
+        let cluster_nodes: Vec<[u32; 3]> = clusters.iter().map(|c| c.nodes).collect();
+        let cluster_blocks = FaceBlocks::new(&cluster_nodes);
+        Self {
+            desc,
+            inv_mass,
+            links,
+            link_blocks,
+            rest_relative,
+            face_blocks,
+            total_mass,
+            clusters,
+            cluster_blocks,
+            cluster_nodes,
+        }
     }
 
     /// Number of nodes.

@@ -95,6 +95,12 @@ pub(crate) struct ClusterState {
     rigid_dv: Vec<Vector>,
     deltas: Vec<Vector>,
     weights: Vec<f64>,
+    /// Per-node slab flags of the collider being tested (see `slab_flags::of_box`).
+    flags: Vec<u8>,
+    /// Per node, the collider pass (`stamp`) its surface point was found in, and that point.
+    surface: Vec<(u32, SurfacePoint)>,
+    /// Number of the current collider pass, to tell this pass's surface points from older ones.
+    stamp: u32,
 }
 
 impl ClusterState {
@@ -110,6 +116,9 @@ impl ClusterState {
             rigid_dv: Vec::with_capacity(16),
             deltas: vec![Vector::ZERO; nn],
             weights: vec![0.0; nn],
+            flags: Vec::with_capacity(nn),
+            surface: vec![(0, None); nn],
+            stamp: 0,
         }
     }
 
@@ -196,13 +205,18 @@ fn surface_point(
     Some((proj.point, n, if proj.is_inside { -len } else { len }))
 }
 
+/// Closest point, outward normal and signed distance of a node to a non-sphere collider
+/// (see [`surface_point`]).
+type SurfacePoint = Option<(Vector, Vector, f64)>;
+
 /// Contact of a triangle with a collider within `margin`: (point on the cluster, point on the
-/// collider, normal from the collider to the cluster, signed distance).
+/// collider, normal from the collider to the cluster, signed distance). For a non-sphere
+/// collider `corner(k)` is [`surface_point`] of the triangle's corner k.
 fn triangle_contact(
     snap: &ColliderSnapshot,
-    shape: &dyn rapier3d_f64::parry::shape::Shape,
     tri: [Vector; 3],
     margin: f64,
+    mut corner: impl FnMut(usize) -> SurfacePoint,
 ) -> Option<(Vector, Vector, Vector, f64)> {
     if let Some(r) = snap.sphere_radius {
         let centre = snap.pose.translation;
@@ -220,8 +234,8 @@ fn triangle_contact(
     // rather than at one corner.
     let mut deepest: Option<(Vector, f64)> = None;
     let (mut wa, mut wb, mut total) = (Vector::ZERO, Vector::ZERO, 0.0);
-    for x in tri {
-        let Some((p, n, dist)) = surface_point(snap, shape, x) else { continue };
+    for (k, x) in tri.into_iter().enumerate() {
+        let Some((p, n, dist)) = corner(k) else { continue };
         if dist >= margin {
             continue;
         }
@@ -278,16 +292,31 @@ pub(crate) fn detect(
             if is_static { (mat.k_skhr_cl, mat.k_sk_splt_cl) } else { (mat.k_srhr_cl, mat.k_sr_splt_cl) };
         // Bullet: "rigid body uses multiply instead of minimum to determine combined friction".
         let friction = mat.k_df.min(snap.friction);
-        for (k, c) in model.clusters.iter().enumerate() {
+        // The clusters whose bounding box meets the collider's, block by block (exactly the
+        // per-cluster box test); a non-sphere collider's surface point is found once per node
+        // and shared by the clusters around it.
+        super::slab_flags::of_box(positions, box_lo, box_hi, &mut cs.flags);
+        cs.stamp = cs.stamp.wrapping_add(1);
+        if cs.stamp == 0 {
+            cs.surface.fill((0, None));
+            cs.stamp = 1;
+        }
+        let (flags, surface, stamp) = (&cs.flags, &mut cs.surface, cs.stamp);
+        model.cluster_blocks.each_reached(&model.cluster_nodes, flags, |k, nodes| {
+            let c = &model.clusters[k];
             if is_static && c.contains_anchor {
-                continue;
+                return;
             }
-            let tri = c.nodes.map(|i| positions[i as usize]);
-            let (tlo, thi) = (tri[0].min(tri[1]).min(tri[2]), tri[0].max(tri[1]).max(tri[2]));
-            if !(tlo.cmple(box_hi).all() && thi.cmpge(box_lo).all()) {
-                continue;
-            }
-            let Some((wa, wb, normal, distance)) = triangle_contact(snap, shape, tri, margin) else { continue };
+            let tri = nodes.map(|i| positions[i as usize]);
+            let corner = |j: usize| {
+                let (seen, point) = &mut surface[nodes[j] as usize];
+                if *seen != stamp {
+                    *point = surface_point(snap, shape, tri[j]);
+                    *seen = stamp;
+                }
+                *point
+            };
+            let Some((wa, wb, normal, distance)) = triangle_contact(snap, tri, margin, corner) else { return };
             let frame = &mut cs.frames[k];
             if !frame.ready {
                 *frame = update_frame(c, positions, velocities);
@@ -319,7 +348,7 @@ pub(crate) fn detect(
                 impulse_matrix,
                 impulse: Vector::ZERO,
             });
-        }
+        });
     }
 }
 

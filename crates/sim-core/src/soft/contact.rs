@@ -347,7 +347,7 @@ pub(crate) fn detect(
                 }
                 LinkStiffness::Physical => slab_flags::of_positions(&state.positions, center, r, node_flags),
             }
-            model.face_blocks.each_reached(&model.desc.triangles, node_flags, |tri| {
+            model.face_blocks.each_reached(&model.desc.triangles, node_flags, |_, tri| {
                 let [a, b, c] = tri.map(|i| state.positions[i as usize]);
                 let (q, _) = closest_on_triangle(center, a, b, c);
                 if (q - center).length() < r {

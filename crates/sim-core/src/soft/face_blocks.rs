@@ -37,12 +37,12 @@ impl FaceBlocks {
         blocks
     }
 
-    /// Calls `reached` with every triangle of `triangles` (those the blocks were built from)
-    /// whose vertices' `flags` OR to all slabs, in order.
+    /// Calls `reached` with the index and nodes of every triangle of `triangles` (those the
+    /// blocks were built from) whose vertices' `flags` OR to all slabs, in order.
     #[inline(always)]
-    pub(crate) fn each_reached(&self, triangles: &[[u32; 3]], flags: &[u8], mut reached: impl FnMut(&[u32; 3])) {
+    pub(crate) fn each_reached(&self, triangles: &[[u32; 3]], flags: &[u8], mut reached: impl FnMut(usize, &[u32; 3])) {
         let mut start = 0;
-        for (chunk, &end) in triangles.chunks(BLOCK).zip(&self.node_ends) {
+        for ((b, chunk), &end) in triangles.chunks(BLOCK).enumerate().zip(&self.node_ends) {
             let end = end as usize;
             let nodes = self.nodes.get(start..end).unwrap_or(&[]);
             start = end;
@@ -50,10 +50,10 @@ impl FaceBlocks {
             if any != ALL_SLABS {
                 continue;
             }
-            for tri in chunk {
+            for (k, tri) in chunk.iter().enumerate() {
                 let [fa, fb, fc] = tri.map(|i| flags.get(i as usize).copied().unwrap_or(0));
                 if fa | fb | fc == ALL_SLABS {
-                    reached(tri);
+                    reached(b * BLOCK + k, tri);
                 }
             }
         }
@@ -97,13 +97,14 @@ mod tests {
                     axis0 | (next(64) as u8 & 0b11_0110)
                 })
                 .collect();
-            let expected: Vec<[u32; 3]> = triangles
+            let expected: Vec<(usize, [u32; 3])> = triangles
                 .iter()
-                .filter(|t| t.iter().fold(0, |a, &i| a | flags[i as usize]) == ALL_SLABS)
                 .copied()
+                .enumerate()
+                .filter(|(_, t)| t.iter().fold(0, |a, &i| a | flags[i as usize]) == ALL_SLABS)
                 .collect();
             let mut got = Vec::new();
-            blocks.each_reached(&triangles, &flags, |t| got.push(*t));
+            blocks.each_reached(&triangles, &flags, |k, t| got.push((k, *t)));
             assert_eq!(got, expected);
             reached_total += got.len();
             culled_total += triangles.len() - got.len();

@@ -32,6 +32,21 @@ fn flags(x: Vector, center: Vector, r: f64) -> u8 {
         | ((hi.z >= center.z) as u8) << 5
 }
 
+/// Flags of the box `lo..=hi` instead of a sphere's reach: bit k when `x[k] ≤ hi[k]`, bit 3 + k
+/// when `x[k] ≥ lo[k]`. A triangle's bounding box overlaps the box exactly when the OR of its
+/// vertices' flags is [`ALL_SLABS`] (`min(xᵢ) ≤ hi` iff some `xᵢ ≤ hi`, likewise for the max).
+pub(crate) fn of_box(positions: &[Vector], lo: Vector, hi: Vector, out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(positions.iter().map(|x| {
+        (x.x <= hi.x) as u8
+            | ((x.y <= hi.y) as u8) << 1
+            | ((x.z <= hi.z) as u8) << 2
+            | ((x.x >= lo.x) as u8) << 3
+            | ((x.y >= lo.y) as u8) << 4
+            | ((x.z >= lo.z) as u8) << 5
+    }));
+}
+
 /// The flags of every node at `positions`, into `out` (cleared first).
 pub(crate) fn of_positions(positions: &[Vector], center: Vector, r: f64, out: &mut Vec<u8>) {
     out.clear();
@@ -91,6 +106,33 @@ mod tests {
         let tmin = a.min(b).min(c);
         let tmax = a.max(b).max(c);
         !((tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any())
+    }
+
+    #[test]
+    fn box_flags_keep_exactly_the_triangles_whose_bounds_overlap_the_box() {
+        let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            ((seed % 41) as f64 - 20.0) * 0.0025
+        };
+        let positions: Vec<Vector> = (0..300).map(|_| Vector::new(next(), next(), next())).collect();
+        let mut flags = Vec::new();
+        let (mut kept, mut culled) = (0, 0);
+        for _ in 0..50 {
+            let (a, b) = (Vector::new(next(), next(), next()), Vector::new(next(), next(), next()));
+            let (lo, hi) = (a.min(b), a.max(b) + Vector::splat(0.005));
+            of_box(&positions, lo, hi, &mut flags);
+            for (x, f) in positions.chunks_exact(3).zip(flags.chunks_exact(3)) {
+                let keeps = f[0] | f[1] | f[2] == ALL_SLABS;
+                let (tlo, thi) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
+                let overlaps = tlo.cmple(hi).all() && thi.cmpge(lo).all();
+                assert_eq!(keeps, overlaps, "{x:?} vs {lo}..{hi}");
+                if keeps { kept += 1 } else { culled += 1 }
+            }
+        }
+        assert!(kept > 100 && culled > 100, "kept {kept}, culled {culled}");
     }
 
     #[test]
