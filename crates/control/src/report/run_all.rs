@@ -18,8 +18,8 @@ pub const DEFAULT_RUNS: usize = 10;
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
 pub const DEFAULT_TIMING: &str = "measured with every condition (317 runs, 53 figures) on an otherwise idle \
-     2-core machine, release build: 6 min 44 s wall (772 s CPU) on 2026-12-21. Without the cluster-contact \
-     Test 3.1 (257 runs) the same machine took 4 min 27 s, and the slower machine of 2026-12-18 took \
+     2-core machine, release build: 6 min 40 s wall (759 s CPU) on 2026-12-21. Without the cluster-contact \
+     Test 3.1 (257 runs) a run of that day took 4 min 27 s, and the slower machine of 2026-12-18 took \
      8 min 57 s and 9 min 29 s";
 
 /// Default runs per condition of the beyond-thesis comparisons (preview law vs thesis PI) and
