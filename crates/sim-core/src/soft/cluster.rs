@@ -20,6 +20,15 @@
 //! contacts, with the mass of the bodies welded to it (a probe tip and its insertion link); the
 //! joint's impulse goes to rapier as a force at the contact, in the same step, and is the
 //! ground-truth contact force.
+//!
+//! Bullet's artefacts are kept, as the thesis files ran with them (measured, see the README):
+//! the 3 × 3 joint impulse pushes sideways where the contact is off the cluster's centre, and
+//! the node averaging of step 4 does not conserve momentum, so resting bodies creep (a 10 kg
+//! lattice at 3.8 mm/s on a μ = 0.5 table); and a node shared by n touched clusters is counted
+//! in n joints' reactions (the table under a resting lattice reads ~6.7× its weight). A
+//! normal-only impulse with a Coulomb-bounded tangential part removed the sideways reaction
+//! and cut that creep to 0.35 mm/s, but it changes the model the thesis files ran under and left
+//! more contact jitter, so it is not used.
 
 use super::SoftState;
 use super::contact::{ColliderSnapshot, closest_on_triangle};
