@@ -15,6 +15,7 @@ fn scene(name: &str) -> Option<BuiltinScene> {
         "sponge_5x5x3" => scenes::sponge_lattice([5, 5, 3]),
         "sponge_9x9x5" => scenes::sponge_lattice([9, 9, 5]),
         "sponge_13x13x7" => scenes::sponge_lattice([13, 13, 7]),
+        "thesis_sponge_clusters" => scenes::thesis_sponge_clusters(),
         "cloth_30x30" => scenes::cloth(30),
         "rigid_only" => scenes::rigid_only(),
         _ => return None,

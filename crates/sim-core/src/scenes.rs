@@ -2,8 +2,10 @@
 //! a lattice, the pinned cloth, and a rigid-only stack, each with the 7.5 mm probe.
 
 use crate::math::Vector;
+use crate::mesh::box_surface::box_surface;
 use crate::model::{
-    BodyId, ColliderDesc, JointDesc, LatticeSpec, ModelBuilder, RigidBodyDesc, SoftBodyDesc, SoftBodyId, SoftMaterial,
+    BodyId, ColliderDesc, JointDesc, LatticeSpec, ModelBuilder, RigidBodyDesc, RigidContact, SoftBodyDesc, SoftBodyId,
+    SoftMaterial,
 };
 use crate::{Model, ModelError, State};
 
@@ -88,6 +90,35 @@ pub fn sponge_lattice(counts: [usize; 3]) -> Result<BuiltinScene, ModelError> {
     let probe = probe(&mut b, Vector::new(0.0, 0.0, 0.05 + PROBE_RADIUS + 0.002));
     Ok(BuiltinScene {
         name: format!("sponge_{}x{}x{}", counts[0], counts[1], counts[2]),
+        model: b.build()?,
+        probe: Some(probe),
+        soft: Some(soft),
+        press_force: 2.0,
+    })
+}
+
+/// The thesis's own sponge as `sponge_default.yaml` describes it: `Cheese.STL`'s hollow
+/// 1.228 × 1.228 × 0.426 m box surface (a 9 × 9 × 5 grid: 258 nodes, 512 faces; the STL welds to
+/// 251), 10 kg, its material, and Bullet's cluster contact (`flags: 18`, `clusters: 0`, one
+/// rigid cluster per face), on a table, with the probe pressing near its middle at 2 N: what a
+/// run of the thesis files costs. The probe starts 2.4 cm above the top and meets it as the box
+/// sags under its own weight.
+pub fn thesis_sponge_clusters() -> Result<BuiltinScene, ModelError> {
+    let mut b = ModelBuilder::new();
+    b.add_body(
+        RigidBodyDesc::fixed("table")
+            .translation(Vector::new(0.0, 0.0, -0.01))
+            .collider(ColliderDesc::cuboid(0.7, 0.7, 0.01).friction(0.5)),
+    );
+    let mesh = box_surface(Vector::new(-0.614, -0.614, 0.0), Vector::new(1.228, 1.228, 0.426), [9, 9, 5])?;
+    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, 10.0)
+        .material(SoftMaterial::thesis_sponge())
+        .rigid_contact(RigidContact::Clusters);
+    let soft = b.add_soft_body(desc);
+    // Off the grid's lines (15.35 cm apart), so the ball presses one face, not an edge.
+    let probe = probe(&mut b, Vector::new(0.03, 0.02, 0.45));
+    Ok(BuiltinScene {
+        name: "thesis_sponge_clusters".into(),
         model: b.build()?,
         probe: Some(probe),
         soft: Some(soft),

@@ -42,6 +42,21 @@ fn probe_rests_on_medium_lattice_not_on_table() {
     assert_probe_rests_on_soft_body([9, 9, 5]);
 }
 
+/// The benchmark's thesis sponge meets the probe through surface-face clusters only (a hollow
+/// box has no inner nodes), and they must carry the press while the box sags under its weight.
+#[test]
+fn probe_rests_on_thesis_sponge_clusters_not_on_table() {
+    let scene = scenes::thesis_sponge_clusters().expect("scene");
+    assert!(scene.model.soft_bodies[0].num_clusters() > 0, "the scene must use cluster contact");
+    let (soft_force, lowest) = settled_support(&scene, 3000, 1000);
+    // Past 2 s the box has settled enough for a 1 s mean within 5 % (1.990 N at 2 s, 1.9993 N at
+    // 10 s, measured).
+    assert!((soft_force - scene.press_force).abs() < 0.05 * scene.press_force, "soft force {soft_force} N");
+    // The 0.426 m box sags ~7 cm under its own weight (kLST 0.7); on the table the ball would sit
+    // at one radius.
+    assert!(lowest > 0.3, "probe reached z {lowest} m (table contact at {PROBE_RADIUS})");
+}
+
 /// The 13 × 13 × 7 lattice's 85 mg nodes give way under the 2 N point load with Bullet's single
 /// position iteration (the probe ended on the table); the scene uses 3 iterations for it.
 #[test]

@@ -38,6 +38,7 @@ fn all_scenes() -> Result<Vec<BuiltinScene>, sim_core::ModelError> {
         scenes::sponge_lattice([5, 5, 3])?,
         scenes::sponge_lattice([9, 9, 5])?,
         scenes::sponge_lattice([13, 13, 7])?,
+        scenes::thesis_sponge_clusters()?,
         scenes::cloth(30)?,
         scenes::rigid_only()?,
     ])

@@ -8,6 +8,7 @@
 //! triangle and 3DS/OBJ split vertices at UV/normal seams, so soft bodies are built from
 //! [`TriMesh::weld`]ed meshes, numbered the way AMBF numbers its soft-body nodes.
 
+pub mod box_surface;
 mod error;
 mod geometry;
 mod load;
