@@ -108,15 +108,20 @@ mod tests {
         !((tmin - r).cmpgt(center).any() || (tmax + r).cmplt(center).any())
     }
 
-    #[test]
-    fn box_flags_keep_exactly_the_triangles_whose_bounds_overlap_the_box() {
-        let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut next = || {
+    /// Coordinates on a coarse grid from a xorshift sequence: ties (a vertex exactly on the box)
+    /// are common, which is where a differently rounded test would disagree.
+    fn grid_coordinates(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             ((seed % 41) as f64 - 20.0) * 0.0025
-        };
+        }
+    }
+
+    #[test]
+    fn box_flags_keep_exactly_the_triangles_whose_bounds_overlap_the_box() {
+        let mut next = grid_coordinates(0x2545_f491_4f6c_dd1d);
         let positions: Vec<Vector> = (0..300).map(|_| Vector::new(next(), next(), next())).collect();
         let mut flags = Vec::new();
         let (mut kept, mut culled) = (0, 0);
@@ -137,15 +142,7 @@ mod tests {
 
     #[test]
     fn slab_flags_keep_exactly_the_triangles_the_box_test_keeps() {
-        // Coordinates on a coarse grid make ties (vertex exactly on the reach box) common, which
-        // is where a differently rounded test would disagree.
-        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            ((seed % 41) as f64 - 20.0) * 0.0025
-        };
+        let mut next = grid_coordinates(0x9e37_79b9_7f4a_7c15);
         let positions: Vec<Vector> = (0..300).map(|_| Vector::new(next(), next(), next())).collect();
         let mut flags = Vec::new();
         let (mut kept, mut culled) = (0, 0);
