@@ -6,4 +6,5 @@ mod bench_cli;
 mod psm_cli;
 mod record_cli;
 mod record_experiment;
+mod run_cli;
 mod serve_cli;

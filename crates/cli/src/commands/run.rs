@@ -19,7 +19,8 @@ pub struct RunArgs {
     /// Simulated time (s).
     #[arg(long, default_value_t = 2.0)]
     duration: f64,
-    /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse (5x5x3), sponge-fine (13x13x7), cloth, rigid.
+    /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse (5x5x3), sponge-fine (13x13x7), cloth, rigid,
+    /// thesis-sponge (sponge_default.yaml's hollow 10 kg box with Bullet cluster contact).
     #[arg(long, default_value = "sponge")]
     scene: String,
     #[command(flatten)]
@@ -109,9 +110,10 @@ pub(crate) fn builtin_scene(name: &str) -> Result<scenes::BuiltinScene, CliError
         "sponge-fine" => scenes::sponge_lattice([13, 13, 7]),
         "cloth" => scenes::cloth(30),
         "rigid" => scenes::rigid_only(),
+        "thesis-sponge" => scenes::thesis_sponge_clusters(),
         other => {
             return Err(CliError::Usage(format!(
-                "unknown scene `{other}` (choose sponge, sponge-coarse, sponge-fine, cloth, rigid)"
+                "unknown scene `{other}` (choose sponge, sponge-coarse, sponge-fine, cloth, rigid, thesis-sponge)"
             )));
         }
     }

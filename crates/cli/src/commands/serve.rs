@@ -20,7 +20,7 @@ an MCAP file, finished on exit.")]
 pub struct ServeArgs {
     /// AMBF description (ADF) files to simulate together instead of a built-in scene.
     files: Vec<PathBuf>,
-    /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse, sponge-fine, cloth, rigid.
+    /// Built-in scene: sponge (9x9x5 lattice), sponge-coarse, sponge-fine, cloth, rigid, thesis-sponge.
     #[arg(long, default_value = "sponge")]
     scene: String,
     /// Simulated seconds per wall-clock second; 0 or `inf`: as fast as the machine goes.
