@@ -345,10 +345,21 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
     assert!((force - 2.0).abs() < 0.04, "sponge carries {force} N of the 2 N push");
     // Never through (the criterion: the ball's centre stays outside the surface).
     assert!(worst_depth < 0.0075, "the ball sank {worst_depth} m into the sponge's top");
-    // At rest, Bullet's Baumgarte contact holds the ball where erp·|depth|/dt carries the push:
-    // |distance − margin| = F·dt²/(kSRHR_CL·m) = 2 mm for the 10 g ball, i.e. at most 1 mm
-    // past the 1 mm margin shell into the surface.
-    assert!(late_depth < 0.001, "at rest the ball sits {late_depth} m inside the sponge's top");
+    // At rest, Bullet's Baumgarte contact holds the ball where the joint's bias impulse
+    // m_eff·erp·deficit/dt carries the push F·dt: deficit = F·dt²/(kSRHR_CL·m_eff) below the
+    // margin shell. The joint's mass is the ball's in series with the cluster's at the contact
+    // point; a rigid three-node cluster is lightest at a vertex (turning about the opposite
+    // edge moves that node alone), so m_eff ≥ 1/(1/m_ball + 1/m_node): 7.9 g here, and the ball
+    // sits at most 2.5 − 1 = 1.5 mm past the 1 mm margin into the surface. More than one
+    // cluster under the ball only shares the push.
+    let node_mass = sm.desc.masses[0];
+    let least_joint_mass = 1.0 / (1.0 / probe_mass + 1.0 / node_mass);
+    let deficit = 2.0 * dt * dt / (sm.desc.material.k_srhr_cl * least_joint_mass);
+    let depth_bound = deficit - sm.desc.margin;
+    assert!(
+        late_depth < depth_bound,
+        "at rest the ball sits {late_depth} m inside the sponge's top (bound {depth_bound} m)"
+    );
     // Energy decays: the fall's kinetic energy is down by 3 orders of magnitude in the last
     // second (kDP alone would give e^−2t ≈ 1e-6 after 7 s; the contact jitter is what remains).
     assert!(late_energy < peak * 1e-3, "KE {late_energy} J vs peak {peak} J");
