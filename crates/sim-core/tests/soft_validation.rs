@@ -1,6 +1,7 @@
 //! Soft-body physics checked against analytic answers (uniaxial compression, Hertz contact),
 //! plus stability, pinning and determinism.
 
+use sim_core::mesh::box_surface::box_surface;
 use sim_core::model::RigidContact;
 use sim_core::prelude::*;
 
@@ -229,47 +230,6 @@ fn same_model_and_inputs_give_bit_identical_states() {
     assert_eq!(hashes[1], hashes[2]);
 }
 
-/// The closed, outward-wound surface of the box `[lo, lo + size]` meshed with `n` nodes per
-/// axis, and the indices of its top (+z) triangles.
-fn box_surface(lo: Vector, size: Vector, n: [usize; 3]) -> (Vec<Vector>, Vec<[u32; 3]>, Vec<usize>) {
-    let mut index = std::collections::HashMap::new();
-    let mut nodes = Vec::new();
-    let mut node = |c: [usize; 3]| -> u32 {
-        *index.entry(c).or_insert_with(|| {
-            let f = |a: usize| c[a] as f64 / (n[a] - 1) as f64;
-            nodes.push(lo + size * Vector::new(f(0), f(1), f(2)));
-            (nodes.len() - 1) as u32
-        })
-    };
-    let (mut triangles, mut top) = (Vec::new(), Vec::new());
-    for (axis, u, v) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
-        for max_side in [false, true] {
-            for a in 0..n[u] - 1 {
-                for b in 0..n[v] - 1 {
-                    let mut corner = |da: usize, db: usize| {
-                        let mut c = [0; 3];
-                        c[axis] = if max_side { n[axis] - 1 } else { 0 };
-                        c[u] = a + da;
-                        c[v] = b + db;
-                        node(c)
-                    };
-                    let (p00, p10, p11, p01) = (corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1));
-                    for mut t in [[p00, p10, p11], [p00, p11, p01]] {
-                        if !max_side {
-                            t.swap(1, 2);
-                        }
-                        if axis == 2 && max_side {
-                            top.push(triangles.len());
-                        }
-                        triangles.push(t);
-                    }
-                }
-            }
-        }
-    }
-    (nodes, triangles, top)
-}
-
 /// Distance (m) from `p` to the nearest of the triangles `top` of `x`.
 fn distance_to(x: &[Vector], triangles: &[[u32; 3]], top: &[usize], p: Vector) -> f64 {
     use rapier3d_f64::parry::query::PointQuery;
@@ -294,8 +254,9 @@ fn cluster_contact_sponge_carries_a_2n_probe_at_rest_without_penetration() {
             .collider(ColliderDesc::cuboid(0.7, 0.7, 0.01)),
     );
     let size = Vector::new(1.228, 1.228, 0.426);
-    let (nodes, triangles, top) = box_surface(Vector::new(-0.614, -0.614, 0.0), size, [9, 9, 5]);
-    let desc = SoftBodyDesc::from_mesh("sponge", nodes, triangles.clone(), 10.0)
+    let mesh = box_surface(Vector::new(-0.614, -0.614, 0.0), size, [9, 9, 5]).unwrap();
+    let (triangles, top) = (mesh.triangles, mesh.top_triangles);
+    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, triangles.clone(), 10.0)
         .material(SoftMaterial::thesis_sponge())
         .rigid_contact(RigidContact::Clusters);
     let sponge = b.add_soft_body(desc);
@@ -374,9 +335,9 @@ fn cluster_contact_is_deterministic() {
                 .translation(Vector::new(0.0, 0.0, -0.01))
                 .collider(ColliderDesc::cuboid(0.4, 0.4, 0.01)),
         );
-        let (nodes, triangles, _) = box_surface(Vector::new(-0.3, -0.3, 0.0), Vector::new(0.6, 0.6, 0.2), [7, 7, 4]);
+        let mesh = box_surface(Vector::new(-0.3, -0.3, 0.0), Vector::new(0.6, 0.6, 0.2), [7, 7, 4]).unwrap();
         b.add_soft_body(
-            SoftBodyDesc::from_mesh("sponge", nodes, triangles, 2.0)
+            SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, 2.0)
                 .material(SoftMaterial::thesis_sponge())
                 .rigid_contact(RigidContact::Clusters),
         );
