@@ -3,6 +3,7 @@
 //! Each file below is a module; add new test files here.
 
 mod cylinder_reference;
+mod cylinder_steady_error;
 mod env;
 mod experiments;
 mod joint_space;

@@ -167,10 +167,15 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         s,
         "Why the rigid cylinder differs from the thesis: both laws add their PI output to the *read* \
          coordinate, and the insertion is a {} N/m servo (the stiffness at which Table G.1's gains are \
-         stable here), so the servo spring's deflection, not the body's geometry, sets the force. The joint \
-         law's depth errors as q1/q2 step reach the force only through the servo's dynamics, and on a rigid \
-         body both laws end far below the thesis's errors, where the Cartesian law's own geometry errors \
-         (its IK uses the desired X/Y while the outer joints lag) can make it the worse of the two.\n",
+         stable here), so the servo spring's deflection, not the body's geometry, sets the force. The servo \
+         pushes along the shaft, θ from vertical, and the sensor reads world z, so the frictionless contact \
+         needs a servo force F*·cos θ: the joint law must output Δq3 = F*·cos θ / K, the Cartesian law \
+         Δz = F*·cos² θ / K (its z offset goes down the shaft as Δz / cos θ). On a body that does not move \
+         only the I term changes the output, so it lags that requirement R by a steady error \
+         (dR/dt)·dt / ki, and cos² θ drifts 2·cos θ ≈ 1.85 times as fast as cos θ while the path swings \
+         the shaft. With no fitted parameter this gives the Cartesian law's error in 0.5 s bins to 4 % \
+         (93 % of its variance; the joint law's slope to 9 %, 41 % of its variance). On the soft bodies \
+         the surface's own motion dominates, and the Cartesian law wins as in the thesis.\n",
         o.control.insertion_stiffness
     );
     links.link(&mut s, "sliding-");
