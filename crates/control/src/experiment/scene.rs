@@ -305,6 +305,24 @@ pub struct ArmSetup {
 /// force is `K·PI(e)`: the loop gain per tick is K·kp. With Table G.1's kp = 1.5e-3 m/N and the
 /// 4.5-tick lag of the N = 10 moving average, it is stable only for K of a few hundred N/m;
 /// the default insertion (1.45e5 N/m) would make K·kp ≈ 200.
+///
+/// Why 200 N/m, one stiffness for every body (it is the arm's, not the body's): mean
+/// |F − F*| of `probesim experiment cartesian --insertion-stiffness K` (10 runs each,
+/// Cartesian / joint law, N; measured 2026-12-21):
+///
+/// | K (N/m) | cylinder | lattice sponge | cloth |
+/// |---|---|---|---|
+/// | 150 | 0.0062 / 0.0042 | 0.0425 / 0.0440 | 0.0325 / 0.0343 |
+/// | 200 | 0.0048 / 0.0034 | 0.0374 / 0.0395 | 0.0358 / 0.0370 |
+/// | 250 | 0.0040 / 0.0030 | 0.0342 / 0.0365 | 0.0427 / 0.0418 |
+/// | 300 | 0.0035 / 0.0028 | 0.0325 / 0.0345 | 0.0556 / 0.0498 |
+/// | 400 | 0.0030 / 0.0029 (6 of 10 reach 2 N) | 0.0318 / 0.0330 | 0.330 / 0.093 |
+///
+/// On the rigid cylinder the error is the PI lagging the output the servo needs as the shaft
+/// swings, which scales as 1/K (`tests/cylinder_steady_error.rs`); the sponge gains with K
+/// too. The cloth's membrane rings more as K·kp grows, and its Cartesian law goes unstable at
+/// 400. 200 is the stiffest at which the Cartesian law still beats the joint one on the
+/// cloth (p = 0.0059; at 250 the joint law is ahead, p = 0.084).
 pub fn compliant_insertion_gains(stiffness: f64) -> [JointGains; 3] {
     let mut gains = default_gains();
     let moving_mass = psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS;
