@@ -1,7 +1,7 @@
 //! `probesim._probesim`: the compiled half of the `probesim` Python package.
 //!
 //! Thin wrappers over the Rust crates; the pure-Python package `probesim` re-exports them.
-//! Every entry point that can fail runs under [`errors::guard`], so no Rust panic reaches Python.
+//! Every entry point that can fail runs under `errors::guard`, so no Rust panic reaches Python.
 
 mod convert;
 mod env;

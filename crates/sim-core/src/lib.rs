@@ -1,7 +1,7 @@
 //! probesim physics core.
 //!
 //! An immutable, validated [`Model`] describes the world; a mutable [`State`] holds where it is
-//! now; [`step`] advances a state by one fixed timestep. Rigid bodies are simulated by rapier;
+//! now; [`step()`] advances a state by one fixed timestep. Rigid bodies are simulated by rapier;
 //! soft bodies by our own Bullet-style position-based solver (and XPBD lattices with physical
 //! stiffness) with projected Gauss-Seidel contact against rigid colliders.
 //!

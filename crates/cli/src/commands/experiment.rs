@@ -306,7 +306,7 @@ fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     bar
 }
 
-/// The Test 3 sweeps: DIR/<sweep>/<parameter>-<value>/run-<k>.csv and DIR/<sweep>/summary.json
+/// The Test 3 sweeps: `DIR/<sweep>/<parameter>-<value>/run-<k>.csv` and `DIR/<sweep>/summary.json`
 /// (the mesh sweep: the thesis-like sponge coarse and refined, then the lattices, in one summary).
 fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::io::Write) -> Result<(), CliError> {
     let usage = |e: experiment::ExperimentError| match e {

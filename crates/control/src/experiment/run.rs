@@ -50,7 +50,7 @@ pub struct LoopOptions {
     /// Contact force that flags a run as unsafe (N). Default 6.
     pub force_limit: f64,
     /// The insertion supervisor's force bound (N), or `None` to run the laws unsupervised.
-    /// Default 4.5 (¾ of the 6 N limit). See [`ControlLoop`]'s `supervise`.
+    /// Default 4.5 (¾ of the 6 N limit). See `ControlLoop::supervise`.
     pub supervisor_force: Option<f64>,
     /// Gap between ball and surface at the start (m). Default 2 mm.
     pub gap: f64,

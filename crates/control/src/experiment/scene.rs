@@ -270,7 +270,7 @@ pub struct Scene {
     pub settle_s: f64,
     /// Deepest the supervisor lets the ball go below its start (m), or `None`
     /// where nothing lies under the body for it to be squeezed against (rigid cylinder,
-    /// cloth): [`MAX_INDENTATION_FRACTION`] of a sponge's thickness.
+    /// cloth): `MAX_INDENTATION_FRACTION` of a sponge's thickness.
     pub max_indentation: Option<f64>,
 }
 

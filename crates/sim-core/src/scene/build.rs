@@ -49,7 +49,7 @@
 //!   by 2 with a warning), and `collision margin` is the contact margin. `flags` and `clusters`
 //!   select the rigid-vs-soft contact as AMBF does (`m_cfg.collisions = flags`, and
 //!   `generateClusters(clusters)` whenever `clusters` is given): `CL_RS` (bit 0x02) with clusters
-//!   is per-face cluster contact, anything else node contact (see [`rigid_contact_mode`]). The
+//!   is per-face cluster contact, anything else node contact (see `rigid_contact_mode`). The
 //!   soft body's inertial offset is not simulated; `randomize constraints` is not needed (links are
 //!   solved in a fixed order, deterministically).
 //! - **World.** Gravity comes from the first file whose header sets it (default −9.81 m/s² on Z).
