@@ -137,6 +137,10 @@ def run_experiment(
     rate_hz: float = 100.0,
     noise_std: float = 0.0,
     latency_steps: int = 0,
+    insertion_stiffness: float = 200.0,
+    kp: Optional[float] = None,
+    ki: Optional[float] = None,
+    filter_window: int = 10,
 ) -> Tuple[str, str, List[Dict[str, _F64]]]: ...
 
 _F32 = npt.NDArray[np.float32]

@@ -19,7 +19,16 @@ __all__ = ["NAMES", "run"]
 #: Experiment names, as on the command line.
 NAMES = ("approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep")
 
-_OPTIONS = ("segment_s", "rate_hz", "noise_std", "latency_steps")
+_OPTIONS = (
+    "segment_s",
+    "rate_hz",
+    "noise_std",
+    "latency_steps",
+    "insertion_stiffness",
+    "kp",
+    "ki",
+    "filter_window",
+)
 
 
 def run(
@@ -35,7 +44,10 @@ def run(
     ``body``: "cylinder", "sponge", "cloth" or None for all three; ``controller``: "thesis" or
     "adaptive"; ``runs``: per condition (default 10 for joint/cartesian, else 1). ``options``:
     ``segment_s`` (6.0), ``rate_hz`` (100.0), ``noise_std`` (0.0 N), ``latency_steps`` (0),
-    as the CLI's ``--segment-s`` etc. Unknown options raise :class:`probesim.InvalidArgument`.
+    ``insertion_stiffness`` (200.0 N/m), ``kp`` and ``ki`` (m/N per tick; None keeps each
+    body's Table G.1 gains, e.g. the sponge's 1.5e-3 / 0.4e-3), ``filter_window`` (10 ticks),
+    as the CLI's ``--segment-s`` etc. Each run record's ``pi_gains`` gives the gains it used.
+    Unknown or out-of-range options raise :class:`probesim.InvalidArgument`.
     """
     unknown = sorted(set(options) - set(_OPTIONS))
     if unknown:

@@ -93,7 +93,8 @@ fn columns<'py>(py: Python<'py>, run: &Run) -> PyResult<Bound<'py, PyDict>> {
 /// run's record, and each run's per-tick columns.
 #[pyfunction]
 #[pyo3(signature = (name, body = None, controller = "thesis", seed = 0, runs = None, segment_s = 6.0,
-    rate_hz = 100.0, noise_std = 0.0, latency_steps = 0))]
+    rate_hz = 100.0, noise_std = 0.0, latency_steps = 0, insertion_stiffness = 200.0, kp = None, ki = None,
+    filter_window = 10))]
 #[allow(clippy::too_many_arguments)] // mirrors the CLI's options one to one
 pub fn run_experiment<'py>(
     py: Python<'py>,
@@ -106,6 +107,10 @@ pub fn run_experiment<'py>(
     rate_hz: f64,
     noise_std: f64,
     latency_steps: usize,
+    insertion_stiffness: f64,
+    kp: Option<f64>,
+    ki: Option<f64>,
+    filter_window: usize,
 ) -> PyResult<(String, String, Vec<Bound<'py, PyDict>>)> {
     guard("experiments.run", || {
         if !NAMES.contains(&name) {
@@ -124,10 +129,13 @@ pub fn run_experiment<'py>(
         }
         let bodies = bodies(py, body)?;
         let controllers = controllers(py, name, controller)?;
-        let mut control = LoopOptions { rate_hz, ..LoopOptions::default() };
+        let mut control = LoopOptions { rate_hz, insertion_stiffness, kp, ki, filter_window, ..LoopOptions::default() };
         control.sensor.noise_std = noise_std;
         control.sensor.latency_steps = latency_steps;
         control.sensor.seed = seed;
+        let checked =
+            if matches!(name, "stiffness-sweep" | "mesh-sweep") { vec![Body::Sponge] } else { bodies.clone() };
+        control.check(&checked).map_err(|e| experiment_error(py, e))?;
         let name_owned = name.to_string();
         let outcome = py.detach(move || -> Result<Outcome, ExperimentError> {
             let sliding = SlidingOptions { control: control.clone(), runs, seed, segment_s, ..Default::default() };

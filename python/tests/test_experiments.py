@@ -74,3 +74,33 @@ def test_bad_options_raise() -> None:
         experiments.run("joint", body="cylinder", runs=1, segment_s=0.5, bogus=1)
     with pytest.raises(probesim.InvalidArgument, match="rate_hz"):
         experiments.run("joint", body="cylinder", runs=1, segment_s=0.5, rate_hz=300.0)
+
+
+def test_gain_override_is_used_recorded_and_equals_cli(
+    joint_result: dict, probesim_bin: Path, tmp_path: Path
+) -> None:
+    tuned = experiments.run("joint", kp=3e-3, ki=0.2e-3, filter_window=5, **ARGS)
+    record = tuned["runs"][0]
+    assert record["pi_gains"] == {"kp": 3e-3, "ki": 0.2e-3, "kd": 0.0}
+    assert joint_result["runs"][0]["pi_gains"] == {"kp": 1.5e-3, "ki": 0.8e-3, "kd": 0.0}
+    assert not np.array_equal(record["columns"]["q3"], joint_result["runs"][0]["columns"]["q3"])
+    subprocess.run(
+        [str(probesim_bin), "experiment", "joint", "--body", "cylinder", "--seed", "1", "--runs", "1",
+         "--segment-s", "0.5", "--kp", "3e-3", "--ki", "0.2e-3", "--filter-window", "5",
+         "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True, timeout=600,
+    )
+    cli = json.loads((tmp_path / "joint" / "summary.json").read_text())
+    assert cli["runs"][0]["pi_gains"] == record["pi_gains"]
+    assert cli["runs"][0]["metrics"] == record["metrics"]
+
+
+@pytest.mark.parametrize(
+    "option",
+    [dict(kp=-1e-3), dict(ki=float("nan")), dict(kp=0.0, ki=0.0), dict(ki=0.5),
+     dict(filter_window=0), dict(insertion_stiffness=-5.0)],
+)
+def test_bad_gains_raise_before_running(option: dict) -> None:
+    name = next(iter(option))
+    with pytest.raises(probesim.InvalidArgument, match=name):
+        experiments.run("joint", **{**ARGS, **option})

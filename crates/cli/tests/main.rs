@@ -3,6 +3,7 @@
 //! Each file below is a module; add new test files here.
 
 mod bench_cli;
+mod experiment_cli;
 mod psm_cli;
 mod record_cli;
 mod record_experiment;

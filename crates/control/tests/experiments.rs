@@ -172,4 +172,41 @@ fn bad_options_are_errors() {
         run_variation(Body::Cylinder, Controller::ThesisJoint, 0, &options),
         Err(ExperimentError::InvalidOption { field: "rate_hz", .. })
     ));
+    // Gains, filter and servo are checked before any run starts.
+    type Spoil = fn(&mut LoopOptions);
+    let bad: [(&str, Spoil); 6] = [
+        ("kp", |c| c.kp = Some(-1e-3)),
+        ("ki", |c| c.ki = Some(f64::NAN)),
+        ("ki", |c| c.ki = Some(0.5)),
+        ("kp", |c| (c.kp, c.ki) = (Some(0.0), Some(0.0))),
+        ("filter_window", |c| c.filter_window = 0),
+        ("insertion_stiffness", |c| c.insertion_stiffness = 0.0),
+    ];
+    for (expected, spoil) in bad {
+        let mut options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+        spoil(&mut options.control);
+        match sliding(&[Body::Cylinder], &[Controller::ThesisJoint], &options, &|| {}) {
+            Err(ExperimentError::InvalidOption { field, .. }) => assert_eq!(field, expected),
+            other => panic!("expected an error on {expected}, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn pi_gain_override_reaches_the_law_and_the_run_record() {
+    let options = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+    let table = run_variation(Body::Cylinder, Controller::ThesisJoint, 0, &options).unwrap();
+    let thesis = Body::Cylinder.thesis_body().pi_gains();
+    assert_eq!(table.pi_gains, Some(thesis));
+    let mut tuned_options = options.clone();
+    tuned_options.control.kp = Some(3e-3);
+    let tuned = run_variation(Body::Cylinder, Controller::ThesisJoint, 0, &tuned_options).unwrap();
+    let gains = tuned.pi_gains.expect("the joint law has a PI");
+    // kp replaced, ki still Table G.1's cylinder value.
+    assert_eq!((gains.kp, gains.ki), (3e-3, thesis.ki));
+    // The approach does not use the PI: the runs part where sliding starts.
+    let start = table.approach_reached_s.unwrap();
+    assert_eq!(tuned.approach_reached_s, Some(start));
+    let after = |run: &Run| run.rows.iter().filter(|r| r.t > start + 0.05).map(|r| r.q3).collect::<Vec<_>>();
+    assert_ne!(after(&table), after(&tuned), "a doubled kp left the insertion commands unchanged");
 }

@@ -137,6 +137,7 @@ fn run_with_forces(forces: &[f64]) -> Run {
         metrics: None,
         raw_metrics: None,
         response: None,
+        pi_gains: None,
         safety: Safety::default(),
         aborted: None,
         wall_s: 0.0,

@@ -92,10 +92,12 @@ probesim experiment approach --body cylinder\n  \
 probesim experiment cartesian --runs 10 --out results   # Cartesian and joint, all bodies, Wilcoxon\n  \
 probesim experiment joint --body sponge --runs 3 --segment-s 2\n  \
 probesim experiment sinusoid --body cloth --controller adaptive\n  \
+probesim experiment cartesian --body sponge --kp 2e-3 --ki 0.2e-3   # tune the PI against Table G.1's\n  \
 probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
-and prints the summary's path. Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
+and prints the summary's path. Each run's record in summary.json gives the PI gains it used\n\
+(pi_gains: kp, ki, kd). Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
 of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
 --record FILE writes an MCAP recording (open it in Foxglove) of ONE run: run --record-run K\n\
 (default 0) of the first condition - the first --body (cylinder, sponge, cloth), the first\n\
@@ -125,20 +127,31 @@ pub struct ExperimentArgs {
     #[arg(long, default_value = "experiments")]
     out: PathBuf,
     /// Seconds per path segment (thesis: 6).
-    #[arg(long, default_value_t = 6.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 6.0)]
     segment_s: f64,
     /// Control rate (Hz); must divide 1000 Hz into whole physics steps.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100.0)]
     rate_hz: f64,
     /// Force sensor noise standard deviation per axis (N).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     noise_std: f64,
     /// Force sensor latency (physics steps of 1 ms).
     #[arg(long, default_value_t = 0)]
     latency_steps: usize,
     /// Insertion servo stiffness (N/m) of the simulated arm's position loop.
-    #[arg(long, default_value_t = 200.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 200.0)]
     insertion_stiffness: f64,
+    /// Proportional gain (m/N per tick) of the thesis PI laws and of the preview law's PI, in
+    /// place of each body's Table G.1 value (cylinder 1.5e-3, sponge 1.5e-3, cloth 1e-3).
+    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N")]
+    kp: Option<f64>,
+    /// Integral gain (m/N per tick; the I term sums the error once per tick), in place of
+    /// Table G.1's (cylinder 0.8e-3, sponge 0.4e-3, cloth 0.8e-3).
+    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N")]
+    ki: Option<f64>,
+    /// Moving-average window on the sensed force (control ticks; thesis: 10).
+    #[arg(long, default_value_t = 10, value_name = "TICKS")]
+    filter_window: usize,
     /// Contact of the thesis-like sponge in stiffness-sweep and in mesh-sweep's surface grids.
     #[arg(long, value_enum, default_value = "nodes")]
     sponge_contact: SpongeContactArg,
@@ -199,13 +212,21 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
             args.insertion_stiffness
         )));
     }
-    let mut control =
-        LoopOptions { rate_hz: args.rate_hz, insertion_stiffness: args.insertion_stiffness, ..LoopOptions::default() };
+    let mut control = LoopOptions {
+        rate_hz: args.rate_hz,
+        insertion_stiffness: args.insertion_stiffness,
+        kp: args.kp,
+        ki: args.ki,
+        filter_window: args.filter_window,
+        ..LoopOptions::default()
+    };
     control.sensor.noise_std = args.noise_std;
     control.sensor.latency_steps = args.latency_steps;
     control.sensor.seed = args.seed;
     let sweep = matches!(args.name, ExperimentName::StiffnessSweep | ExperimentName::MeshSweep);
     let bodies = if sweep { vec![Body::Sponge] } else { bodies(args.body) };
+    // Before the recording file or any output exists.
+    control.check(&bodies).map_err(usage)?;
     let controllers = if sweep { vec![Controller::ThesisCartesian] } else { controllers(args.name, args.controller) };
     let first_frequency = SinusoidOptions::default().frequencies_hz.first().copied();
     let recording = match &args.record {

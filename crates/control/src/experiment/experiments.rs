@@ -161,6 +161,7 @@ pub fn approach(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Run>, ExperimentError> {
     check_runs(options.runs)?;
+    options.control.check(bodies)?;
     if options.targets.is_empty() || options.targets.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
         return Err(ExperimentError::invalid("targets", "need at least one finite target > 0 N"));
     }
@@ -188,6 +189,7 @@ pub fn sliding(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Run>, ExperimentError> {
     check_runs(options.runs)?;
+    options.control.check(bodies)?;
     if !(options.segment_s.is_finite() && options.segment_s > 0.0) {
         return Err(ExperimentError::invalid("segment_s", format!("must be > 0, got {}", options.segment_s)));
     }
@@ -215,6 +217,7 @@ pub fn sinusoid(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Run>, ExperimentError> {
     check_runs(options.runs)?;
+    options.control.check(bodies)?;
     if options.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
         return Err(ExperimentError::invalid("frequencies_hz", "every frequency must be finite and > 0"));
     }
@@ -240,6 +243,7 @@ pub fn run_variation(
     index: usize,
     options: &SlidingOptions,
 ) -> Result<Run, ExperimentError> {
+    options.control.check(&[body])?;
     let seed = run_seed(options.seed, index);
     let offset = path_offset(seed, index, options.path_offset_m);
     let job = Job { body, controller, index, seed, kind: Kind::Sliding { offset } };
@@ -320,6 +324,7 @@ fn new_run(job: &Job, experiment: &'static str, variation: String) -> Run {
         metrics: None,
         raw_metrics: None,
         response: None,
+        pi_gains: None,
         safety: Safety::default(),
         aborted: None,
         wall_s: 0.0,
@@ -446,7 +451,7 @@ fn force_law(
             servo_stiffness: control.insertion_stiffness,
             preview_s: PREVIEW_TICKS * dt,
             filter_window: control.filter_window,
-            gains: body.thesis_body().pi_gains(),
+            gains: control.pi_gains(body)?,
             dt,
             harmonic_hz: frequency_hz,
             harmonic_rate: HARMONIC_RATE,
@@ -492,7 +497,7 @@ fn plain_force_law(
 ) -> Result<Box<dyn ForceLaw>, ExperimentError> {
     match controller {
         Controller::ThesisJoint | Controller::ThesisCartesian => {
-            let mut config = PidConfig::new(body.thesis_body().pi_gains(), IntegralForm::PerTick, dt);
+            let mut config = PidConfig::new(control.pi_gains(body)?, IntegralForm::PerTick, dt);
             config.anti_windup = AntiWindup::None;
             // q3 grows towards the body; base z points away from it.
             let direction = if controller == Controller::ThesisJoint { 1.0 } else { -1.0 };
@@ -578,6 +583,12 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         None => None,
     };
     let mut law = force_law(job.body, job.controller, control, lp.dt(), frequency)?;
+    run.pi_gains = match job.controller {
+        Controller::Adaptive => None,
+        Controller::ThesisJoint | Controller::ThesisCartesian | Controller::Preview => {
+            Some(control.pi_gains(job.body)?)
+        }
+    };
     let preview_s = match &mut law {
         Law::Preview(p) => {
             // The approach pressed the tip into the body with the same sensor: its ticks give

@@ -4,6 +4,7 @@ use super::ExperimentError;
 use super::scene::{Body, Scene};
 use crate::filter::MovingAverage;
 use crate::metrics::{FrequencyResponse, TrackingMetrics};
+use crate::pid::PidGains;
 use psm::kinematics::{Point3, ProbePsm};
 use psm::sensor_model::SensorModelConfig;
 use serde::Serialize;
@@ -47,6 +48,12 @@ pub struct LoopOptions {
     pub sensor: SensorModelConfig,
     /// Insertion PD stiffness (N/m), see [`super::compliant_insertion_gains`]. Default 200.
     pub insertion_stiffness: f64,
+    /// Proportional gain (m/N per tick) of the thesis laws and of the preview law's PI, in
+    /// place of each body's Table G.1 value; `None` keeps that. Default `None`.
+    pub kp: Option<f64>,
+    /// Integral gain (m/N per tick: the thesis's I term sums the error once per tick), likewise.
+    /// Default `None`.
+    pub ki: Option<f64>,
     /// Contact force that flags a run as unsafe (N). Default 6.
     pub force_limit: f64,
     /// The insertion supervisor's force bound (N), or `None` to run the laws unsupervised.
@@ -76,6 +83,8 @@ impl Default for LoopOptions {
             filter_window: 10,
             sensor: SensorModelConfig::default(),
             insertion_stiffness: 200.0,
+            kp: None,
+            ki: None,
             force_limit: 6.0,
             supervisor_force: Some(4.5),
             gap: 0.002,
@@ -86,6 +95,52 @@ impl Default for LoopOptions {
             sponge: super::scene::SpongeSpec::default(),
             observer: None,
         }
+    }
+}
+
+/// Largest PI gain [`LoopOptions::pi_gains`] accepts (m/N per tick): 10 cm of correction per
+/// newton per tick, 67 times Table G.1's largest. Anything above it can only throw the tip out
+/// of the arm's reach in one tick.
+pub const MAX_PI_GAIN: f64 = 0.1;
+
+impl LoopOptions {
+    /// The PI gains (m/N per tick) the thesis laws and the preview law's PI use on `body`:
+    /// its Table G.1 row with [`Self::kp`] and [`Self::ki`] in place where they are set.
+    ///
+    /// ```
+    /// use control::experiment::{Body, LoopOptions};
+    /// let options = LoopOptions { ki: Some(1e-3), ..LoopOptions::default() };
+    /// let gains = options.pi_gains(Body::Sponge).unwrap();
+    /// assert_eq!((gains.kp, gains.ki), (1.5e-3, 1e-3)); // Table G.1's sponge kp, our ki
+    /// ```
+    pub fn pi_gains(&self, body: Body) -> Result<PidGains, ExperimentError> {
+        let table = body.thesis_body().pi_gains();
+        let gains = PidGains::pi(self.kp.unwrap_or(table.kp), self.ki.unwrap_or(table.ki));
+        for (field, value) in [("kp", gains.kp), ("ki", gains.ki)] {
+            if !(value.is_finite() && (0.0..=MAX_PI_GAIN).contains(&value)) {
+                return Err(ExperimentError::invalid(field, format!("must be in [0, {MAX_PI_GAIN}] m/N, got {value}")));
+            }
+        }
+        if gains.kp == 0.0 && gains.ki == 0.0 {
+            return Err(ExperimentError::invalid("kp", "kp and ki are both 0: the law would never correct the force"));
+        }
+        Ok(gains)
+    }
+
+    /// Checks the settings that do not depend on the scene before any run starts, so that a
+    /// bad value fails the experiment at once instead of after every run's approach.
+    pub fn check(&self, bodies: &[Body]) -> Result<(), ExperimentError> {
+        if !(self.insertion_stiffness.is_finite() && self.insertion_stiffness > 0.0) {
+            return Err(ExperimentError::invalid(
+                "insertion_stiffness",
+                format!("must be finite and > 0 N/m, got {}", self.insertion_stiffness),
+            ));
+        }
+        MovingAverage::new(self.filter_window).map_err(|e| ExperimentError::invalid("filter_window", e.to_string()))?;
+        for &body in bodies {
+            self.pi_gains(body)?;
+        }
+        Ok(())
     }
 }
 
@@ -233,6 +288,9 @@ pub struct Run {
     pub raw_metrics: Option<RunMetrics>,
     /// Gain/phase for a sinusoid run.
     pub response: Option<SinusoidResponse>,
+    /// PI gains (m/N per tick) of the run's law, where it has a PI (the thesis laws, the
+    /// preview law); `None` for the adaptive law and the approach experiment.
+    pub pi_gains: Option<PidGains>,
     /// Safety record.
     pub safety: Safety,
     /// Why the run stopped early (an unreachable target, a failed approach), if it did.

@@ -233,6 +233,7 @@ mod tests {
             metrics: Some(m.clone()),
             raw_metrics: Some(m),
             response: None,
+            pi_gains: None,
             safety: Default::default(),
             aborted: aborted.then(|| "at t = 3.00 s: inverse kinematics: unreachable".to_string()),
             wall_s: 0.0,
