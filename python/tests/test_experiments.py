@@ -82,6 +82,7 @@ def test_gain_override_is_used_recorded_and_equals_cli(
     tuned = experiments.run("joint", kp=3e-3, ki=0.2e-3, filter_window=5, **ARGS)
     record = tuned["runs"][0]
     assert record["pi_gains"] == {"kp": 3e-3, "ki": 0.2e-3, "kd": 0.0}
+    assert tuned["summary"]["conditions"][0]["pi_gains"] == record["pi_gains"]
     assert joint_result["runs"][0]["pi_gains"] == {"kp": 1.5e-3, "ki": 0.8e-3, "kd": 0.0}
     assert not np.array_equal(record["columns"]["q3"], joint_result["runs"][0]["columns"]["q3"])
     subprocess.run(

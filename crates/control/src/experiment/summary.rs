@@ -3,6 +3,7 @@
 use super::pairing::{Series, compare_series};
 use super::run::{Controller, Run};
 use super::scene::Body;
+use crate::pid::PidGains;
 use serde::Serialize;
 
 /// Summary of the runs of one condition (experiment × body × controller [× frequency]).
@@ -18,6 +19,9 @@ pub struct ConditionSummary {
     pub controller: Controller,
     /// Sinusoid frequency (Hz).
     pub frequency_hz: Option<f64>,
+    /// PI gains (m/N per tick) of the condition's law, as its runs record them; `None` where
+    /// the law has no PI (the adaptive law, the approach experiment).
+    pub pi_gains: Option<PidGains>,
     /// Runs in the condition, completed or not.
     pub runs: usize,
     /// Runs that ran to the end with metrics: the only ones in the error statistics below.
@@ -137,6 +141,8 @@ pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
                 body: first.body,
                 controller: first.controller,
                 frequency_hz: first.frequency_hz,
+                // A run whose approach failed never built its law.
+                pi_gains: group.iter().find_map(|r| r.pi_gains),
                 runs: group.len(),
                 completed: completed.len(),
                 completed_runs: completed.iter().map(|r| r.index).collect(),
