@@ -19,6 +19,7 @@ mod experiments;
 mod pairing;
 mod run;
 mod scene;
+pub mod shaft_drift;
 pub mod sponge_mesh;
 mod summary;
 mod sweeps;
@@ -34,6 +35,7 @@ pub use scene::{
     SpongeSpec, Surface, THESIS_SPONGE_MASS, THESIS_SPONGE_SIZE, WORK_AREA, build_scene, build_scene_with,
     compliant_insertion_gains,
 };
+pub use shaft_drift::{DriftFit, shaft_drift_fit};
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,

@@ -6,7 +6,7 @@ use super::thesis::{
     THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_SINUSOID,
     THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
-use crate::experiment::{Body, Comparison, ConditionSummary, Controller, MIN_PAIRS, Summary, SweepResult};
+use crate::experiment::{Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Summary, SweepResult};
 use std::fmt::Write;
 
 fn n(v: Option<f64>) -> String {
@@ -163,21 +163,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         sliding_row(&mut s, t.body, t, &sliding, body);
     }
     thesis_sponge_row(&mut s, r);
-    let _ = writeln!(
-        s,
-        "Why the rigid cylinder differs from the thesis: both laws add their PI output to the *read* \
-         coordinate, and the insertion is a {} N/m servo (the stiffness at which Table G.1's gains are \
-         stable here), so the servo spring's deflection, not the body's geometry, sets the force. The servo \
-         pushes along the shaft, θ from vertical, and the sensor reads world z, so the frictionless contact \
-         needs a servo force F*·cos θ: the joint law must output Δq3 = F*·cos θ / K, the Cartesian law \
-         Δz = F*·cos² θ / K (its z offset goes down the shaft as Δz / cos θ). On a body that does not move \
-         only the I term changes the output, so it lags that requirement R by a steady error \
-         (dR/dt)·dt / ki, and cos² θ drifts 2·cos θ ≈ 1.85 times as fast as cos θ while the path swings \
-         the shaft. With no fitted parameter this gives the Cartesian law's error in 0.5 s bins to 4 % \
-         (93 % of its variance; the joint law's slope to 9 %, 41 % of its variance). On the soft bodies \
-         the surface's own motion dominates, and the Cartesian law wins as in the thesis.\n",
-        o.control.insertion_stiffness
-    );
+    cylinder_drift_paragraph(&mut s, r);
     links.link(&mut s, "sliding-");
 
     let sinusoid = r.sinusoid_summary();
@@ -507,6 +493,42 @@ fn safety_section(s: &mut String, r: &Reproduction) {
         runs.len(),
         over.len(),
         if over.is_empty() { String::new() } else { format!(" ({})", over.join(", ")) }
+    );
+}
+
+/// Why the rigid cylinder differs from the thesis, with this reproduction's own cylinder runs
+/// measured against the steady error that [`crate::experiment::shaft_drift`] predicts.
+fn cylinder_drift_paragraph(s: &mut String, r: &Reproduction) {
+    let o = &r.options;
+    let fit = |controller: Controller| r.cylinder_shaft_drift(controller);
+    let describe = |name: &str, fit: Option<DriftFit>| match fit {
+        Some(f) => format!(
+            "{name}: measured = {:.2} × predicted over {} bins of 0.5 s, the prediction explaining {:.0} % of \
+             the variance (mean \\|e\\| {:.4} N, predicted {:.4} N)",
+            f.slope,
+            f.bins,
+            100.0 * f.explained,
+            f.mean_abs_error_n,
+            f.mean_abs_predicted_n
+        ),
+        None => format!("{name}: no completed cylinder run to compare"),
+    };
+    let _ = writeln!(
+        s,
+        "Why the rigid cylinder differs from the thesis: both laws add their PI output to the *read* \
+         coordinate, and the insertion is a {} N/m servo (the stiffness at which Table G.1's gains are \
+         stable here), so the servo spring's deflection, not the body's geometry, sets the force. The servo \
+         pushes along the shaft, θ from vertical, and the sensor reads world z, so the frictionless contact \
+         needs a servo force F*·cos θ: the joint law must output Δq3 = F*·cos θ / K, the Cartesian law \
+         Δz = F*·cos² θ / K (its z offset goes down the shaft as Δz / cos θ). On a body that does not move \
+         only the I term changes the output, so it trails that requirement R by a steady error \
+         (dR/dt)·dt / ki, and cos² θ drifts 2·cos θ ≈ 1.85 times as fast as cos θ while the path swings \
+         the shaft. This prediction has no fitted parameter; on these runs (first second after each \
+         waypoint left out) — {}; {}. On the soft bodies the surface's own motion dominates, and the \
+         Cartesian law wins as in the thesis.\n",
+        o.control.insertion_stiffness,
+        describe("Cartesian", fit(Controller::ThesisCartesian)),
+        describe("joint", fit(Controller::ThesisJoint)),
     );
 }
 

@@ -2,9 +2,9 @@
 
 use super::ReportError;
 use crate::experiment::{
-    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SensorModelConfig, SinusoidOptions,
-    SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE,
-    summarize,
+    self, ApproachOptions, Body, Controller, DriftFit, LoopOptions, MeshSweepOptions, Run, SensorModelConfig,
+    SinusoidOptions, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult,
+    THESIS_COARSE, shaft_drift_fit, summarize,
 };
 use sim_core::model::RigidContact;
 use std::time::Instant;
@@ -150,6 +150,13 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
+    /// The thesis `controller`'s sliding runs on the rigid cylinder against the steady error
+    /// [`crate::experiment::shaft_drift`] predicts for them.
+    pub fn cylinder_shaft_drift(&self, controller: Controller) -> Option<DriftFit> {
+        let runs: Vec<&Run> =
+            self.sliding.iter().filter(|run| run.body == Body::Cylinder && run.controller == controller).collect();
+        shaft_drift_fit(&runs, self.options.segment_s, self.options.control.insertion_stiffness)
+    }
     /// Summary of the approach runs.
     pub fn approach_summary(&self) -> Summary {
         summarize("approach", &self.approach)
@@ -332,6 +339,10 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "wall_s": r.wall_s,
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
         "sliding": { "summary": r.sliding_summary(), "runs": r.sliding },
+        "cylinder_shaft_drift": {
+            "cartesian": r.cylinder_shaft_drift(Controller::ThesisCartesian),
+            "joint": r.cylinder_shaft_drift(Controller::ThesisJoint),
+        },
         "sliding_thesis_sponge": { "summary": r.thesis_sponge_sliding_summary(), "runs": r.thesis_sponge_sliding },
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
