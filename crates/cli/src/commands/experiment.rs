@@ -206,12 +206,6 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if runs == 0 || runs > 10_000 {
         return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
     }
-    if !(args.insertion_stiffness.is_finite() && args.insertion_stiffness > 0.0) {
-        return Err(CliError::Usage(format!(
-            "--insertion-stiffness must be finite and > 0, got {}",
-            args.insertion_stiffness
-        )));
-    }
     let mut control = LoopOptions {
         rate_hz: args.rate_hz,
         insertion_stiffness: args.insertion_stiffness,
