@@ -96,9 +96,9 @@ probesim experiment cartesian --body sponge --kp 2e-3 --ki 0.2e-3   # tune the P
 probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
-and prints the summary's path. Every condition of summary.json (and every run\n\
-record) gives the PI gains used (pi_gains: kp, ki, kd). Run k = 0 follows the thesis path; k >= 1 shifts it by a seeded offset\n\
-of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
+and prints the summary's path. Every condition (and run record) of summary.json gives the PI\n\
+gains used (pi_gains: kp, ki, kd). Run k = 0 follows the thesis path; k >= 1 shifts it by a\n\
+seeded offset of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
 --record FILE writes an MCAP recording (open it in Foxglove) of ONE run: run --record-run K\n\
 (default 0) of the first condition - the first --body (cylinder, sponge, cloth), the first\n\
 controller (cartesian: the Cartesian law, not its joint baseline), the first frequency (sinusoid:\n\
