@@ -12,6 +12,7 @@
 
 use super::run::{Controller, Row, Run};
 use super::summary::is_completed;
+use crate::trajectory::LinearSegments;
 use serde::Serialize;
 
 /// Length of the bins over which the error and the requirement's rate are averaged (s): long
@@ -52,6 +53,8 @@ fn cos_power(controller: Controller) -> Option<i32> {
 /// [`DRIFT_SKIP_AFTER_WAYPOINT_S`] after each of the path's waypoints (`segment_s` apart).
 /// `insertion_stiffness` is the servo's K (N/m). `None` if no bin is left.
 pub fn shaft_drift_fit(runs: &[&Run], segment_s: f64, insertion_stiffness: f64) -> Option<DriftFit> {
+    // The sliding runs follow the thesis path (run k ≥ 1 shifted, never re-timed).
+    let segments = LinearSegments::thesis_path().waypoints().len() - 1;
     let (mut predicted, mut measured) = (Vec::new(), Vec::new());
     for run in runs.iter().filter(|r| is_completed(r)) {
         let (Some(power), Some(gains), Some(start)) = (cos_power(run.controller), run.pi_gains, run.approach_reached_s)
@@ -67,7 +70,7 @@ pub fn shaft_drift_fit(runs: &[&Run], segment_s: f64, insertion_stiffness: f64) 
             _ => continue,
         };
         let per_bin = ((DRIFT_BIN_S / tick).round() as usize).max(2);
-        let end = start + 4.0 * segment_s;
+        let end = start + segments as f64 * segment_s;
         for bin in run.rows.chunks_exact(per_bin) {
             let (first, last) = (&bin[0], &bin[bin.len() - 1]);
             let since = first.t - start;
