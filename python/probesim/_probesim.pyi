@@ -141,6 +141,8 @@ def run_experiment(
     kp: Optional[float] = None,
     ki: Optional[float] = None,
     filter_window: int = 10,
+    sponge_file: Optional[Sequence[_Path]] = None,
+    sponge_contact: Optional[str] = None,
 ) -> Tuple[str, str, List[Dict[str, _F64]]]: ...
 
 _F32 = npt.NDArray[np.float32]

@@ -10,6 +10,7 @@ per-tick columns under ``"columns"`` (numpy arrays named like the CSV header), s
 from __future__ import annotations
 
 import json
+from os import PathLike
 from typing import Any, Dict, List, Optional
 
 from probesim import _probesim
@@ -28,6 +29,8 @@ _OPTIONS = (
     "kp",
     "ki",
     "filter_window",
+    "sponge_file",
+    "sponge_contact",
 )
 
 
@@ -47,13 +50,22 @@ def run(
     ``insertion_stiffness`` (200.0 N/m), ``kp`` and ``ki`` (m/N per tick; None keeps each
     body's Table G.1 gains, e.g. the sponge's 1.5e-3 / 0.4e-3), ``filter_window`` (10 ticks),
     as the CLI's ``--segment-s`` etc. Each run record's ``pi_gains`` gives the gains it used.
-    Unknown or out-of-range options raise :class:`probesim.InvalidArgument`.
+    ``sponge_file``: an ADF file (or, for "mesh-sweep", a list of two or more) whose one soft
+    body replaces the built-in sponge, as ``--sponge-file``; ``sponge_contact``: "nodes",
+    "clusters" or None (the file's own; node contact for the built-in sponges).
+    Unknown or out-of-range options raise :class:`probesim.InvalidArgument`; a sponge file
+    that does not parse raises :class:`probesim.SceneError` (with ``.path`` and ``.line``).
     """
     unknown = sorted(set(options) - set(_OPTIONS))
     if unknown:
         raise _probesim.InvalidArgument(
             f"unknown experiment option(s) {unknown}; accepted: {list(_OPTIONS)}"
         )
+    sponge_file = options.get("sponge_file")
+    if isinstance(sponge_file, (str, PathLike)):
+        options["sponge_file"] = [sponge_file]
+    elif sponge_file is None:
+        options.pop("sponge_file", None)
     summary_json, runs_json, columns = _probesim.run_experiment(
         name, body=body, controller=controller, seed=seed, runs=runs, **options
     )

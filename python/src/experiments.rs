@@ -11,6 +11,7 @@ use control::experiment::{
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sim_core::model::RigidContact;
 
 use crate::errors::{ProbesimError, guard, invalid_argument};
 
@@ -45,6 +46,7 @@ fn experiment_error(py: Python<'_>, e: ExperimentError) -> PyErr {
         ExperimentError::InvalidOption { .. } => invalid_argument(py, e.to_string()),
         ExperimentError::Sim(ref s @ sim_core::SimError::Diverged { .. }) => crate::errors::sim_error(py, s),
         ExperimentError::Kinematics(_) => crate::errors::KinematicsError::new_err(e.to_string()),
+        ExperimentError::SpongeFile(ref s) => crate::errors::scene_error(py, s),
         other => ProbesimError::new_err(other.to_string()),
     }
 }
@@ -94,7 +96,7 @@ fn columns<'py>(py: Python<'py>, run: &Run) -> PyResult<Bound<'py, PyDict>> {
 #[pyfunction]
 #[pyo3(signature = (name, body = None, controller = "thesis", seed = 0, runs = None, segment_s = 6.0,
     rate_hz = 100.0, noise_std = 0.0, latency_steps = 0, insertion_stiffness = 200.0, kp = None, ki = None,
-    filter_window = 10))]
+    filter_window = 10, sponge_file = None, sponge_contact = None))]
 #[allow(clippy::too_many_arguments)] // mirrors the CLI's options one to one
 pub fn run_experiment<'py>(
     py: Python<'py>,
@@ -111,6 +113,8 @@ pub fn run_experiment<'py>(
     kp: Option<f64>,
     ki: Option<f64>,
     filter_window: usize,
+    sponge_file: Option<Vec<std::path::PathBuf>>,
+    sponge_contact: Option<&str>,
 ) -> PyResult<(String, String, Vec<Bound<'py, PyDict>>)> {
     guard("experiments.run", || {
         if !NAMES.contains(&name) {
@@ -136,6 +140,24 @@ pub fn run_experiment<'py>(
         let checked =
             if matches!(name, "stiffness-sweep" | "mesh-sweep") { vec![Body::Sponge] } else { bodies.clone() };
         control.check(&checked).map_err(|e| experiment_error(py, e))?;
+        let contact = match sponge_contact {
+            None => None,
+            Some("nodes") => Some(RigidContact::Nodes),
+            Some("clusters") => Some(RigidContact::Clusters),
+            Some(other) => {
+                return Err(invalid_argument(
+                    py,
+                    format!("sponge_contact must be 'nodes', 'clusters' or None, got '{other}'"),
+                ));
+            }
+        };
+        let sponge_file = sponge_file.unwrap_or_default();
+        let sponges = experiment::sponge_file::sponge_files_for(name, &checked, &sponge_file, contact)
+            .map_err(|e| experiment_error(py, e))?;
+        let sweep = matches!(name, "stiffness-sweep" | "mesh-sweep");
+        if let (false, Some(sponge)) = (sweep, sponges.first()) {
+            control.sponge = sponge.clone();
+        }
         let name_owned = name.to_string();
         let outcome = py.detach(move || -> Result<Outcome, ExperimentError> {
             let sliding = SlidingOptions { control: control.clone(), runs, seed, segment_s, ..Default::default() };
@@ -143,7 +165,14 @@ pub fn run_experiment<'py>(
             match name_owned.as_str() {
                 "stiffness-sweep" | "mesh-sweep" => {
                     let sweep = if name_owned == "stiffness-sweep" {
-                        experiment::stiffness_sweep(&StiffnessSweepOptions { sliding, ..Default::default() }, &none)?
+                        let mut options = StiffnessSweepOptions { sliding, ..Default::default() };
+                        match sponges.first() {
+                            Some(sponge) => options.sponge = sponge.clone(),
+                            None => options.sponge.rigid_contact = contact.unwrap_or(RigidContact::Nodes),
+                        }
+                        experiment::stiffness_sweep(&options, &none)?
+                    } else if !sponges.is_empty() {
+                        experiment::sponge_file_sweep(&sliding, &sponges, &none)?
                     } else {
                         experiment::mesh_sweep(&MeshSweepOptions { sliding, ..Default::default() }, &none)?
                     };

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import probesim
+from conftest import REPO, SPONGE
 from probesim import experiments
 
 ARGS = dict(body="cylinder", seed=1, runs=1, segment_s=0.5)
@@ -105,3 +106,36 @@ def test_bad_gains_raise_before_running(option: dict) -> None:
     name = next(iter(option))
     with pytest.raises(probesim.InvalidArgument, match=name):
         experiments.run("joint", **{**ARGS, **option})
+
+
+def test_sponge_file_replaces_the_sponge_and_equals_cli(probesim_bin: Path, tmp_path: Path) -> None:
+    args = dict(body="sponge", seed=1, runs=1, segment_s=0.5)
+    result = experiments.run("cartesian", sponge_file=SPONGE, **args)
+    built_in = experiments.run("cartesian", **args)
+    cart = result["runs"][0]
+    assert cart["aborted"] is None
+    # The thesis's 10 kg hollow Cheese.STL box sags and tracks otherwise than the lattice.
+    assert not np.array_equal(cart["columns"]["z_read"], built_in["runs"][0]["columns"]["z_read"])
+    subprocess.run(
+        [str(probesim_bin), "experiment", "cartesian", "--body", "sponge", "--seed", "1", "--runs", "1",
+         "--segment-s", "0.5", "--sponge-file", str(SPONGE), "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True, timeout=600,
+    )
+    cli = json.loads((tmp_path / "cartesian" / "summary.json").read_text())
+    assert cli["sponge_file"] == [str(SPONGE)]
+    py_runs = [{k: v for k, v in r.items() if k != "columns"} for r in result["runs"]]
+    assert [r["metrics"] for r in cli["runs"]] == [r["metrics"] for r in py_runs]
+
+
+def test_bad_sponge_files_raise_before_running(tmp_path: Path) -> None:
+    missing = tmp_path / "no_sponge.yaml"
+    with pytest.raises(probesim.SceneError) as error:
+        experiments.run("joint", body="sponge", runs=1, sponge_file=missing)
+    assert str(missing) in str(error.value)
+    small = REPO / "assets" / "bodies" / "sponge_coarse.yaml"
+    with pytest.raises(probesim.InvalidArgument, match="at least 0.185"):
+        experiments.run("joint", body="sponge", runs=1, sponge_file=small)
+    with pytest.raises(probesim.InvalidArgument, match="two or more sponge files"):
+        experiments.run("mesh-sweep", runs=1, sponge_file=[SPONGE])
+    with pytest.raises(probesim.InvalidArgument, match="sponge_contact"):
+        experiments.run("joint", body="sponge", runs=1, sponge_file=SPONGE, sponge_contact="glue")

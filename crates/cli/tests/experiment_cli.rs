@@ -28,3 +28,72 @@ fn bad_gains_filter_and_servo_are_usage_errors_before_any_output() {
         assert!(!dir.exists(), "{args:?} wrote output before failing");
     }
 }
+
+/// `--sponge-file` problems stop before any output, with exit 2 and the file named: a file that
+/// does not exist, a scene with rigid bodies, a body too small for the path, a flat cloth, and
+/// sponge counts the experiment does not take.
+#[test]
+fn bad_sponge_files_are_usage_errors_naming_the_file_before_any_output() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-bad-sponge-file");
+    let _ = std::fs::remove_dir_all(&dir);
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let file = |name: &str| assets.join(name).display().to_string();
+    let (missing, scene, small, cloth) = (
+        file("bodies/no_such_sponge.yaml"),
+        file("scenes/sponge.yaml"),
+        file("bodies/sponge_coarse.yaml"),
+        file("bodies/cloth.yaml"),
+    );
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (vec!["cartesian", "--body", "sponge", "--sponge-file", &missing], vec![&missing, "cannot read"]),
+        (vec!["cartesian", "--body", "sponge", "--sponge-file", &scene], vec![&scene, "6 rigid bodies", "table"]),
+        (
+            vec!["joint", "--body", "sponge", "--sponge-file", &small],
+            vec![&small, "spans 0.100 × 0.100 m", "at least 0.185 × 0.145 m", "`scale`"],
+        ),
+        (vec!["sinusoid", "--body", "sponge", "--sponge-file", &cloth], vec![&cloth, "'cloth' is flat"]),
+        (vec!["mesh-sweep", "--sponge-file", &small], vec!["two or more sponge files (got 1)"]),
+        (
+            vec!["cartesian", "--body", "sponge", "--sponge-file", &small, "--sponge-file", &small],
+            vec!["cartesian takes one sponge file (got 2)"],
+        ),
+        (vec!["joint", "--body", "cylinder", "--sponge-file", &small], vec!["run it with body sponge"]),
+    ];
+    for (args, expected) in cases {
+        let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+            .arg("experiment")
+            .args(&args)
+            .args(["--runs", "1", "--segment-s", "0.5", "--out"])
+            .arg(&dir)
+            .output()
+            .expect("the probesim binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        for e in expected {
+            assert!(stderr.contains(e), "{args:?}: expected '{e}' in: {stderr}");
+        }
+        assert!(!dir.exists(), "{args:?} wrote output before failing");
+    }
+}
+
+/// `probesim reproduce --thesis-files DIR` must name a folder holding both thesis sponge files;
+/// otherwise it stops at once (exit 2, the missing file named), not after minutes of runs.
+#[test]
+fn reproduce_thesis_files_without_the_sponge_files_is_a_usage_error_before_any_run() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduce-bad-thesis-files");
+    let _ = std::fs::remove_dir_all(&dir);
+    let empty = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no-thesis-files-here");
+    std::fs::create_dir_all(&empty).expect("temporary folder");
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .args(["reproduce", "--runs", "1", "--segment-s", "0.5", "--thesis-files"])
+        .arg(&empty)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .expect("the probesim binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let missing = empty.join("sponge_default.yaml").display().to_string();
+    assert!(stderr.contains(&missing) && stderr.contains("sponge_moreV.yaml"), "{stderr}");
+    assert!(!dir.exists(), "wrote output before failing");
+}

@@ -11,4 +11,5 @@ mod preview;
 mod report;
 mod safety;
 mod sweeps_reference;
+mod thesis_sponge_files;
 mod wilcoxon_scipy;

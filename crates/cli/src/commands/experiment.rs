@@ -26,7 +26,8 @@ pub enum ExperimentName {
     /// and kMT 0.0005/0.005/0.05 (--body and --controller are ignored).
     StiffnessSweep,
     /// Test 3.2: Cartesian sliding on the thesis-like sponge meshed 9x9x5 and 17x17x9, then on
-    /// 5x5x3 and 9x9x5 sponge lattices (--body and --controller are ignored).
+    /// 5x5x3 and 9x9x5 sponge lattices, or on each --sponge-file given (--body and --controller
+    /// are ignored).
     MeshSweep,
 }
 
@@ -93,7 +94,9 @@ probesim experiment cartesian --runs 10 --out results   # Cartesian and joint, a
 probesim experiment joint --body sponge --runs 3 --segment-s 2\n  \
 probesim experiment sinusoid --body cloth --controller adaptive\n  \
 probesim experiment cartesian --body sponge --kp 2e-3 --ki 0.2e-3   # tune the PI against Table G.1's\n  \
-probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n\n\
+probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n  \
+probesim experiment cartesian --body sponge --sponge-file my_sponge.yaml   # slide on your own ADF sponge\n  \
+probesim experiment mesh-sweep --sponge-file sponge_default.yaml --sponge-file sponge_moreV.yaml   # compare sponges\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
 and prints the summary's path. Every condition (and run record) of summary.json gives the PI\n\
@@ -152,9 +155,17 @@ pub struct ExperimentArgs {
     /// Moving-average window on the sensed force (control ticks; thesis: 10).
     #[arg(long, default_value_t = 10, value_name = "TICKS")]
     filter_window: usize,
-    /// Contact of the thesis-like sponge in stiffness-sweep and in mesh-sweep's surface grids.
-    #[arg(long, value_enum, default_value = "nodes")]
-    sponge_contact: SpongeContactArg,
+    /// Contact of the sponge with the probe and the table (default: a --sponge-file's own,
+    /// from its `flags`; node contact for the built-in sponges): for the thesis-like sponge of
+    /// stiffness-sweep and mesh-sweep, and for any --sponge-file.
+    #[arg(long, value_enum)]
+    sponge_contact: Option<SpongeContactArg>,
+    /// ADF file whose one soft body replaces the built-in sponge (moved so that it is centred
+    /// under the path and rests on the table; settled there under gravity before the runs; it
+    /// must span at least 0.185 x 0.145 m). joint, cartesian, sinusoid, approach and
+    /// stiffness-sweep take one; mesh-sweep takes two or more and compares them.
+    #[arg(long, value_name = "FILE")]
+    sponge_file: Vec<PathBuf>,
     /// Write an MCAP recording of one run to FILE (see below); replaced if it exists.
     #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
@@ -189,12 +200,18 @@ fn controllers(name: ExperimentName, arg: ControllerArg) -> Vec<Controller> {
     }
 }
 
+/// Bad options and unreadable sponge files are usage errors (exit 2); the rest are failures.
+fn usage(e: experiment::ExperimentError) -> CliError {
+    match e {
+        experiment::ExperimentError::InvalidOption { .. } | experiment::ExperimentError::SpongeFile(_) => {
+            CliError::Usage(e.to_string())
+        }
+        other => CliError::Runtime(other.to_string()),
+    }
+}
+
 /// Runs `probesim experiment`, printing the summary's path.
 pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), CliError> {
-    let usage = |e: experiment::ExperimentError| match e {
-        experiment::ExperimentError::InvalidOption { .. } => CliError::Usage(e.to_string()),
-        other => CliError::Runtime(other.to_string()),
-    };
     if !(args.segment_s.is_finite() && args.segment_s > 0.0 && args.segment_s <= 3600.0) {
         return Err(CliError::Usage(format!("--segment-s must be in (0, 3600] s, got {}", args.segment_s)));
     }
@@ -221,6 +238,12 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let bodies = if sweep { vec![Body::Sponge] } else { bodies(args.body) };
     // Before the recording file or any output exists.
     control.check(&bodies).map_err(usage)?;
+    let contact = args.sponge_contact.map(SpongeContactArg::contact);
+    let sponges = experiment::sponge_file::sponge_files_for(args.name.name(), &bodies, &args.sponge_file, contact)
+        .map_err(usage)?;
+    if let (false, Some(sponge)) = (sweep, sponges.first()) {
+        control.sponge = sponge.clone();
+    }
     let controllers = if sweep { vec![Controller::ThesisCartesian] } else { controllers(args.name, args.controller) };
     let first_frequency = SinusoidOptions::default().frequencies_hz.first().copied();
     let recording = match &args.record {
@@ -243,7 +266,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if sweep {
         let sliding =
             SlidingOptions { control, runs, seed: args.seed, segment_s: args.segment_s, ..Default::default() };
-        run_sweep(args, sliding, out)?;
+        run_sweep(args, sliding, &sponges, out)?;
         return finish_recording(recording);
     }
     let sinusoid_options = SinusoidOptions { control: control.clone(), runs, seed: args.seed, ..Default::default() };
@@ -293,7 +316,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
         write_csv(&run_dir.join(file), &r.rows).map_err(usage)?;
     }
     let summary = summarize(args.name.name(), &results);
-    let json = serde_json::json!({ "summary": summary, "runs": results });
+    let json = serde_json::json!({ "summary": summary, "sponge_file": &args.sponge_file, "runs": results });
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
@@ -323,25 +346,32 @@ fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
 
 /// The Test 3 sweeps: `DIR/<sweep>/<parameter>-<value>/run-<k>.csv` and `DIR/<sweep>/summary.json`
 /// (the mesh sweep: the thesis-like sponge coarse and refined, then the lattices, in one summary).
-fn run_sweep(args: &ExperimentArgs, sliding: SlidingOptions, out: &mut dyn std::io::Write) -> Result<(), CliError> {
-    let usage = |e: experiment::ExperimentError| match e {
-        experiment::ExperimentError::InvalidOption { .. } => CliError::Usage(e.to_string()),
-        other => CliError::Runtime(other.to_string()),
-    };
+fn run_sweep(
+    args: &ExperimentArgs,
+    sliding: SlidingOptions,
+    sponges: &[experiment::SpongeSpec],
+    out: &mut dyn std::io::Write,
+) -> Result<(), CliError> {
     let runs = sliding.runs;
+    let contact = args.sponge_contact.map_or(RigidContact::Nodes, SpongeContactArg::contact);
     let results: Vec<SweepResult> = if args.name == ExperimentName::StiffnessSweep {
         let mut options = StiffnessSweepOptions { sliding, ..Default::default() };
-        options.sponge.rigid_contact = args.sponge_contact.contact();
+        match sponges.first() {
+            Some(sponge) => options.sponge = sponge.clone(),
+            None => options.sponge.rigid_contact = contact,
+        }
         let bar = progress_bar((options.k_lst.len() + options.k_mt.len()) * runs, args.name.name());
         let result = experiment::stiffness_sweep(&options, &|| bar.inc(1));
         bar.finish_and_clear();
         vec![result.map_err(usage)?]
+    } else if !sponges.is_empty() {
+        let bar = progress_bar(sponges.len() * runs, args.name.name());
+        let result = experiment::sponge_file_sweep(&sliding, sponges, &|| bar.inc(1));
+        bar.finish_and_clear();
+        vec![result.map_err(usage)?]
     } else {
-        let surface = SurfaceMeshSweepOptions {
-            sliding: sliding.clone(),
-            rigid_contact: args.sponge_contact.contact(),
-            ..Default::default()
-        };
+        let surface =
+            SurfaceMeshSweepOptions { sliding: sliding.clone(), rigid_contact: contact, ..Default::default() };
         let lattice = MeshSweepOptions { sliding, ..Default::default() };
         let bar = progress_bar(
             (surface.counts.len() + surface.k_mt_variants.len() + lattice.counts.len()) * runs,

@@ -3,7 +3,10 @@
 
 use crate::error::CliError;
 use control::experiment::ExperimentError;
-use control::report::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, ReportError, ReproduceOptions, reproduce, write_report};
+use control::report::{
+    DEFAULT_RUNS, DEFAULT_SEGMENT_S, ReportError, ReproduceOptions, THESIS_FILES_DEFAULT_DIR, THESIS_SPONGE_FILES,
+    reproduce, write_report,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -12,7 +15,8 @@ use std::path::PathBuf;
 #[command(after_help = "Examples:\n  \
 probesim reproduce --out results\n  \
 probesim reproduce --runs 10 --segment-s 6   # the thesis's sizes (slow)\n  \
-probesim reproduce --no-cluster-sweep          # skip Test 3.1 with cluster contact (~1/3 less time)\n\n\
+probesim reproduce --no-cluster-sweep          # skip Test 3.1 with cluster contact (~1/3 less time)\n  \
+probesim reproduce --thesis-files ~/ambf/BODIES_EXPERIMENTS   # Test 3.2 also on the thesis's own sponge files\n\n\
 Runs approach, joint, cartesian, sinusoid, stiffness-sweep and mesh-sweep and writes\n\
 DIR/report.md, DIR/summary.json, DIR/figures/*.png and every run's rows as\n\
 DIR/runs/<part>/<body>/<controller>/run-<k>.csv (sweeps: DIR/runs/<sweep>/<condition>/);\n\
@@ -36,11 +40,46 @@ pub struct ReproduceArgs {
     /// third of the time); node-contact Test 3.1 still runs.
     #[arg(long)]
     no_cluster_sweep: bool,
+    /// Folder with the thesis's sponge_default.yaml and sponge_moreV.yaml (and their meshes) for
+    /// Test 3.2 on the thesis's own files (default: ../shared/ambf-reference/thesis/descriptions/
+    /// multi-bodies/BODIES_EXPERIMENTS if it exists; otherwise that part is skipped and the
+    /// report says how to run it).
+    #[arg(long, value_name = "DIR")]
+    thesis_files: Option<PathBuf>,
+}
+
+/// The thesis's sponge files: from `--thesis-files DIR` (which must hold them), else from the
+/// default folder if it exists, else none.
+fn thesis_sponge_files(arg: Option<&PathBuf>) -> Result<Vec<PathBuf>, CliError> {
+    let dir = match arg {
+        Some(dir) => dir.clone(),
+        None => {
+            let dir = PathBuf::from(THESIS_FILES_DEFAULT_DIR);
+            if !dir.is_dir() {
+                eprintln!(
+                    "probesim: the thesis's sponge files are not in {}; Test 3.2 on them is skipped (--thesis-files DIR)",
+                    dir.display()
+                );
+                return Ok(Vec::new());
+            }
+            dir
+        }
+    };
+    let files: Vec<PathBuf> = THESIS_SPONGE_FILES.iter().map(|f| dir.join(f)).collect();
+    match files.iter().find(|f| !f.is_file()) {
+        Some(missing) => Err(CliError::Usage(format!(
+            "--thesis-files: '{}' is not there (the folder must hold {})",
+            missing.display(),
+            THESIS_SPONGE_FILES.join(" and ")
+        ))),
+        None => Ok(files),
+    }
 }
 
 fn cli_error(e: ReportError) -> CliError {
     match e {
-        ReportError::InvalidOption { .. } | ReportError::Experiment(ExperimentError::InvalidOption { .. }) => {
+        ReportError::InvalidOption { .. }
+        | ReportError::Experiment(ExperimentError::InvalidOption { .. } | ExperimentError::SpongeFile(_)) => {
             CliError::Usage(e.to_string())
         }
         other => CliError::Runtime(other.to_string()),
@@ -60,6 +99,7 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn std::io::Write) -> Result<(), Cli
         segment_s: args.segment_s,
         seed: args.seed,
         cluster_stiffness_sweep: !args.no_cluster_sweep,
+        thesis_sponge_files: thesis_sponge_files(args.thesis_files.as_ref())?,
         ..Default::default()
     };
     options.control.sensor.seed = args.seed;

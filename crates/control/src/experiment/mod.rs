@@ -20,6 +20,7 @@ mod pairing;
 mod run;
 mod scene;
 pub mod shaft_drift;
+pub mod sponge_file;
 pub mod sponge_mesh;
 mod summary;
 mod sweeps;
@@ -39,8 +40,8 @@ pub use shaft_drift::{DriftFit, shaft_drift_fit};
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
-    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, stiffness_sweep, stiffness_sweep_name,
-    surface_mesh_sweep,
+    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, sponge_file_sweep, stiffness_sweep,
+    stiffness_sweep_name, surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;
@@ -56,6 +57,10 @@ pub enum ExperimentError {
         /// What is wrong and what is accepted.
         reason: String,
     },
+    /// A sponge file (`SpongeSpec::from_adf`) did not parse or build; the message names the
+    /// file, line and key.
+    #[error("sponge file: {0}")]
+    SpongeFile(#[from] sim_core::scene::SceneError),
     /// The scene could not be built.
     #[error("building the scene: {0}")]
     Model(#[from] sim_core::ModelError),

@@ -5,6 +5,7 @@
 //! base-frame (x, y); every body is centred on the path's bounding-box centre [`PATH_CENTRE`].
 
 use super::ExperimentError;
+use super::sponge_file::AdfSponge;
 use psm::arm::{JointGains, ProbePsmBuilder, ProbePsmHandle, default_gains};
 use psm::kinematics::{Isometry3, Point3, ProbePsm, PsmBase};
 use psm::sensor::JointWrenchSensor;
@@ -109,9 +110,9 @@ const CLOTH_DAMPING: f64 = 0.8;
 const CYLINDER_RADIUS: f64 = 0.12;
 const CYLINDER_HALF_HEIGHT: f64 = 0.02;
 
-/// Which sponge model: the volumetric lattice of Tests 1–2 or the thesis-like hollow surface.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
+/// Which sponge model: the volumetric lattice of Tests 1–2, the thesis-like hollow surface, or
+/// the soft body of the user's ADF files.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub enum SpongeShape {
     /// A 25 × 25 × 5 cm volumetric Bullet lattice of 0.625 kg; `counts` are its nodes per axis.
     #[default]
@@ -120,6 +121,9 @@ pub enum SpongeShape {
     /// of 10 kg (`Cheese.STL`); `counts` are its surface grid's nodes per axis (9 × 9 × 5 has
     /// `Cheese.STL`'s 15.35 cm top spacing). See [`super::sponge_mesh`].
     ThesisSurface,
+    /// The soft body of ADF files ([`SpongeSpec::from_adf`]), centred under the path on the
+    /// table; `counts` are unused.
+    Adf(Arc<AdfSponge>),
 }
 
 /// The sponge's model, resolution and material; the sweeps vary them, everything else uses
@@ -166,17 +170,41 @@ impl SpongeSpec {
 
     /// Extent (m) of the sponge along x, y, z.
     pub fn size(&self) -> [f64; 3] {
-        match self.shape {
+        match &self.shape {
             SpongeShape::Lattice => SPONGE_SIZE,
             SpongeShape::ThesisSurface => THESIS_SPONGE_SIZE,
+            SpongeShape::Adf(sponge) => sponge.size,
         }
     }
 
     /// Total mass (kg).
     pub fn mass(&self) -> f64 {
-        match self.shape {
+        match &self.shape {
             SpongeShape::Lattice => SPONGE_MASS,
             SpongeShape::ThesisSurface => THESIS_SPONGE_MASS,
+            SpongeShape::Adf(sponge) => sponge.mass,
+        }
+    }
+
+    /// Whether the sponge sags under its own weight enough to be settled before the runs (the
+    /// thesis-like hollow one and any from a file) rather than starting from its rest shape.
+    fn is_settled_first(&self) -> bool {
+        !matches!(self.shape, SpongeShape::Lattice)
+    }
+
+    /// Height of the RCM above the lowest settled top over [`WORK_AREA`] (m) for a sponge
+    /// settled first: [`SURFACE_SPONGE_RCM_ABOVE`] for the thesis-like hollow sponge, whose
+    /// softest sweep conditions take the ball 10 cm down; [`RCM_ABOVE_SURFACE`], as for every
+    /// other body, for a sponge from a file. Why not the closer RCM for files too: the nearer
+    /// the RCM to the path, the wider the shaft swings (41° instead of 31° at the path's far
+    /// corner), and the error with it. A 25 × 25 × 5 cm 9 × 9 × 5 lattice written as an ADF
+    /// file, Cartesian law, 10 runs: 0.052 N at 0.11 m, 0.036 N at 0.16 m (the same lattice
+    /// built in: 0.037 N). On the thesis's `sponge_default.yaml` the ball goes 1 cm down at
+    /// 2 N, well inside the reach.
+    fn rcm_above_settled_top(&self) -> f64 {
+        match self.shape {
+            SpongeShape::ThesisSurface => SURFACE_SPONGE_RCM_ABOVE,
+            _ => RCM_ABOVE_SURFACE,
         }
     }
 }
@@ -352,8 +380,8 @@ pub fn build_scene_with(
     // the work area, so the ball starts `gap` above the surface it is to touch and can follow
     // it down within the probe's reach, however far the sponge sagged (a start capped at 6 cm
     // below the nominal top left the kLST 0.008 and 0.08 sponges out of the approach's reach).
-    let settled = match (body, sponge.shape) {
-        (Body::Sponge, SpongeShape::ThesisSurface) => {
+    let settled = match body {
+        Body::Sponge if sponge.is_settled_first() => {
             let [x, y] = setup.start_xy.unwrap_or([0.0, 0.0]);
             Some(settle_surface_sponge(sponge, Vector::new(x, y, 0.0), SETTLE_S)?)
         }
@@ -361,7 +389,7 @@ pub fn build_scene_with(
     };
     // World heights of the RCM and of the top under the start point.
     let (rcm_z, start_top) = match &settled {
-        Some(s) => (s.lowest + SURFACE_SPONGE_RCM_ABOVE, s.start_top),
+        Some(s) => (s.lowest + sponge.rcm_above_settled_top(), s.start_top),
         None => (body.top_z(sponge) + RCM_ABOVE_SURFACE, body.top_z(sponge)),
     };
     let base = PsmBase::new(Isometry3::translation(0.0, 0.0, rcm_z));
@@ -385,13 +413,13 @@ pub fn build_scene_with(
             Surface::Plane { point: top_centre, normal: rotation * Vector::Z }
         }
         Body::Sponge => {
-            if sponge.counts.iter().any(|&n| n < 2) {
+            if !matches!(sponge.shape, SpongeShape::Adf(_)) && sponge.counts.iter().any(|&n| n < 2) {
                 return Err(ExperimentError::invalid("sponge.counts", format!("each >= 2, got {:?}", sponge.counts)));
             }
             add_table(&mut b, sponge);
             let (min_corner, size) = sponge_corner(sponge);
             let sx = size.x;
-            match sponge.shape {
+            match &sponge.shape {
                 SpongeShape::Lattice => {
                     let spec = LatticeSpec { min_corner, size, counts: sponge.counts };
                     let desc = SoftBodyDesc::lattice_bullet("sponge", spec, sponge.mass(), sponge.material.clone())
@@ -400,7 +428,7 @@ pub fn build_scene_with(
                     let soft = b.add_soft_body(desc);
                     Surface::Nodes { soft, nodes, spacing: sx / (sponge.counts[0] - 1) as f64 }
                 }
-                SpongeShape::ThesisSurface => {
+                SpongeShape::ThesisSurface | SpongeShape::Adf(_) => {
                     add_surface_sponge(&mut b, sponge, min_corner, size, settled.map(|s| s.positions))?
                 }
             }
@@ -459,13 +487,17 @@ fn add_surface_sponge(
     size: Vector,
     start: Option<Vec<Vector>>,
 ) -> Result<Surface, ExperimentError> {
-    let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
-    let top_triangles = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
-    // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending links, the
-    // file's collision margin (1 mm), mass spread evenly.
-    let desc = SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass())
-        .material(sponge.material.clone())
-        .rigid_contact(sponge.rigid_contact);
+    let (desc, top_triangles) = match &sponge.shape {
+        SpongeShape::Adf(file) => (file.desc.clone(), file.top_triangles.clone()),
+        _ => {
+            let mesh = super::sponge_mesh::box_surface(min_corner, size, sponge.counts)?;
+            let top = mesh.top_triangles.iter().map(|&i| mesh.triangles[i]).collect();
+            // As the ADF loader builds `Cheese.STL`: one link per mesh edge, no bending links,
+            // the file's collision margin (1 mm), mass spread evenly.
+            (SoftBodyDesc::from_mesh("sponge", mesh.vertices, mesh.triangles, sponge.mass()), top)
+        }
+    };
+    let desc = desc.material(sponge.material.clone()).rigid_contact(sponge.rigid_contact);
     let desc = match start {
         Some(positions) => desc.starting_at(positions),
         None => desc,

@@ -18,7 +18,7 @@ use super::ExperimentError;
 use super::experiments::{SlidingOptions, sliding};
 use super::pairing::{Series, compare_series};
 use super::run::{Controller, Run};
-use super::scene::{Body, SpongeSpec};
+use super::scene::{Body, SpongeShape, SpongeSpec};
 use super::summary::{Comparison, ConditionSummary, is_completed, summarize};
 use serde::Serialize;
 use sim_core::model::RigidContact;
@@ -139,7 +139,8 @@ pub struct SweepCondition {
 /// A sweep's conditions and the paired comparisons between them.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepResult {
-    /// "stiffness-sweep", "cluster-stiffness-sweep", "mesh-sweep" or "surface-mesh-sweep".
+    /// "stiffness-sweep", "cluster-stiffness-sweep", "mesh-sweep", "surface-mesh-sweep" or
+    /// "file-mesh-sweep".
     pub experiment: &'static str,
     /// Conditions, in sweep order.
     pub conditions: Vec<SweepCondition>,
@@ -243,6 +244,35 @@ pub fn surface_mesh_sweep(
         specs.push(("surface", surface_name(counts, Some(k_mt)), s));
     }
     run_sweep("surface-mesh-sweep", &options.sliding, specs, progress)
+}
+
+/// Test 3.2 on sponges read from ADF files ([`SpongeSpec::from_adf`]), e.g. the thesis's own
+/// `sponge_default.yaml` (`Cheese.STL`) and `sponge_moreV.yaml` (`Cheese.3DS`): Cartesian
+/// sliding at 2 N on each, `sliding.runs` paired runs each, every pair compared on the error
+/// integral and on the force roughness. Each condition is named after its first file's stem
+/// (`file=sponge_default`; a repeated stem gets `-2`, `-3`, ...).
+pub fn sponge_file_sweep(
+    sliding: &SlidingOptions,
+    sponges: &[SpongeSpec],
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepResult, ExperimentError> {
+    if sponges.len() < 2 {
+        return Err(ExperimentError::invalid(
+            "sponge_file",
+            format!("need at least two sponges to compare, got {}", sponges.len()),
+        ));
+    }
+    let mut specs: Vec<(&'static str, String, SpongeSpec)> = Vec::new();
+    for sponge in sponges {
+        let SpongeShape::Adf(file) = &sponge.shape else {
+            return Err(ExperimentError::invalid("sponge_file", "every sponge of the sweep must come from a file"));
+        };
+        let stem = file.short_name();
+        let taken = |name: &str| specs.iter().any(|(_, v, _)| v == name);
+        let name = (1..).map(|k| if k == 1 { stem.clone() } else { format!("{stem}-{k}") }).find(|n| !taken(n));
+        specs.push(("file", name.unwrap_or(stem), sponge.clone()));
+    }
+    run_sweep("file-mesh-sweep", sliding, specs, progress)
 }
 
 fn mean(values: &[f64]) -> Option<f64> {

@@ -285,6 +285,8 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     }
     let _ = writeln!(s, "\n{THESIS_MESH_FILES}");
     links.link(&mut s, "surface-mesh-sweep-");
+    thesis_files_mesh_section(&mut s, r);
+    links.link(&mut s, "file-mesh-sweep-");
 
     if !r.mesh.conditions.is_empty() {
         let _ = writeln!(s, "\n## Test 3.2: sponge lattice resolution (same 25 × 25 × 5 cm size)\n");
@@ -302,6 +304,43 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         links.link(&mut s, "");
     }
     s
+}
+
+/// Test 3.2 on the thesis's own sponge files, or how to run it when they were not given.
+fn thesis_files_mesh_section(s: &mut String, r: &Reproduction) {
+    let _ = writeln!(s, "\n### Test 3.2 on the thesis's own files\n");
+    let Some(sweep) = &r.thesis_files_mesh else {
+        let _ = writeln!(
+            s,
+            "Not run: the thesis's sponge files were not given. `probesim reproduce --thesis-files DIR` \
+             (DIR holding `sponge_default.yaml` and `sponge_moreV.yaml` with their meshes) runs it; by \
+             default it looks in `{}`.",
+            super::THESIS_FILES_DEFAULT_DIR
+        );
+        return;
+    };
+    let files: Vec<String> = r.options.thesis_sponge_files.iter().map(|f| format!("`{}`", f.display())).collect();
+    let _ = writeln!(
+        s,
+        "The same runs and paths on the sponges of the thesis's own files ({}), read by our ADF loader \
+         (their meshes, mass, `config`, placed with their box centred under the path on the table and \
+         settled there for 4 s) and met, as their `flags: 18` with `clusters: 0` ask, by Bullet's \
+         cluster contact: each surface triangle a rigid cluster, so the ball slides over flat faces \
+         that meet at edges, the mechanism the thesis gave for the coarse mesh's force jumps.\n",
+        files.join(", ")
+    );
+    mesh_table(s, sweep, "file");
+    let _ = writeln!(s, "\nSmoothness against the first file (thesis: the refined mesh is smoother):\n");
+    for line in super::mesh_trend::mesh_trend(sweep) {
+        let _ = writeln!(s, "- {line}");
+    }
+    let _ = writeln!(
+        s,
+        "\n`sponge_moreV.yaml` is not finer (150 nodes after welding against 251): it differs in its \
+         mesh and in pulling 10× harder towards its rest shape (kMT 0.001). To see what the files' \
+         cluster contact contributes, run the same pair with node contact: `probesim experiment \
+         mesh-sweep --sponge-file … --sponge-file … --sponge-contact nodes`."
+    );
 }
 
 /// A mesh sweep's per-condition table and its pairwise Wilcoxon tests (error and smoothness).

@@ -21,6 +21,14 @@ pub use plots::{FONT_FAMILY, box_plot, time_series_plot};
 pub use run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING, ReproduceOptions, Reproduction, reproduce};
 pub use thesis::{THESIS_KLST, THESIS_KMT, THESIS_SLIDING, ThesisSliding};
 
+/// Where `probesim reproduce` looks for the thesis's sponge files (`sponge_default.yaml`,
+/// `sponge_moreV.yaml`) when `--thesis-files` is not given, relative to the working directory:
+/// the repository root with `shared/` beside it, as the README's quickstart runs.
+pub const THESIS_FILES_DEFAULT_DIR: &str =
+    "../shared/ambf-reference/thesis/descriptions/multi-bodies/BODIES_EXPERIMENTS";
+/// The thesis's sponge files of Test 3.2, coarse first.
+pub const THESIS_SPONGE_FILES: [&str; 2] = ["sponge_default.yaml", "sponge_moreV.yaml"];
+
 use crate::experiment::ExperimentError;
 use std::path::{Path, PathBuf};
 

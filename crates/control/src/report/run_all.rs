@@ -7,6 +7,7 @@ use crate::experiment::{
     THESIS_COARSE, shaft_drift_fit, summarize,
 };
 use sim_core::model::RigidContact;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Default runs per sliding and sweep condition of a reproduction.
@@ -63,6 +64,12 @@ pub struct ReproduceOptions {
     /// `flags: 18`, `clusters: 0`, see [`RigidContact::Clusters`]) besides node contact.
     /// Default on.
     pub cluster_stiffness_sweep: bool,
+    /// ADF sponge files for Test 3.2 on the thesis's own files, coarse first: the thesis's
+    /// `sponge_default.yaml` and `sponge_moreV.yaml` (read with [`SpongeSpec::from_adf`], each
+    /// with its own material and contact). Empty (the default) skips that part; the files
+    /// carry no licence, so they are never part of the repository and the CLI looks for them
+    /// beside it.
+    pub thesis_sponge_files: Vec<PathBuf>,
 }
 
 impl Default for ReproduceOptions {
@@ -84,6 +91,7 @@ impl Default for ReproduceOptions {
             // of latency.
             noisy_sensor: SensorModelConfig { noise_std: 0.05, latency_steps: 10, ..SensorModelConfig::default() },
             cluster_stiffness_sweep: true,
+            thesis_sponge_files: Vec::new(),
         }
     }
 }
@@ -101,6 +109,7 @@ impl ReproduceOptions {
             + self.mesh_counts.len() * self.runs
             + (self.surface_mesh_counts.len() + self.surface_mesh_k_mt.len()) * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
+            + self.thesis_sponge_files.len() * self.runs
     }
 
     fn sliding(&self) -> SlidingOptions {
@@ -145,6 +154,8 @@ pub struct Reproduction {
     pub mesh: SweepResult,
     /// Test 3.2, the thesis-like sponge meshed coarse and refined.
     pub surface_mesh: SweepResult,
+    /// Test 3.2 on [`ReproduceOptions::thesis_sponge_files`], if any were given.
+    pub thesis_files_mesh: Option<SweepResult>,
     /// Wall time of the whole reproduction (s).
     pub wall_s: f64,
 }
@@ -196,6 +207,7 @@ impl Reproduction {
             .iter()
             .chain(self.cluster_stiffness.iter().flat_map(|s| &s.conditions))
             .chain(&self.surface_mesh.conditions)
+            .chain(self.thesis_files_mesh.iter().flat_map(|s| &s.conditions))
             .chain(&self.mesh.conditions)
             .flat_map(|c| c.runs.iter());
         self.approach
@@ -227,6 +239,21 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
             reason: format!("must be finite and > 0, got {}", options.segment_s),
         });
     }
+    // Before any run: a bad file is reported at once, not after minutes.
+    let thesis_sponges = match options.thesis_sponge_files.len() {
+        0 => Vec::new(),
+        1 => {
+            return Err(ReportError::InvalidOption {
+                field: "thesis_sponge_files",
+                reason: "need two or more sponge files to compare".into(),
+            });
+        }
+        _ => options
+            .thesis_sponge_files
+            .iter()
+            .map(|f| SpongeSpec::from_adf(std::slice::from_ref(f)))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
     let clock = Instant::now();
     let approach_options =
         ApproachOptions { control: options.control.clone(), seed: options.seed, ..ApproachOptions::default() };
@@ -282,6 +309,11 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         ..SurfaceMeshSweepOptions::default()
     };
     let surface_mesh = experiment::surface_mesh_sweep(&surface_mesh_options, progress)?;
+    let thesis_files_mesh = if thesis_sponges.is_empty() {
+        None
+    } else {
+        Some(experiment::sponge_file_sweep(&sliding_options, &thesis_sponges, progress)?)
+    };
     let extra = SlidingOptions { runs: options.extra_runs, ..sliding_options.clone() };
     let preview_sliding = experiment::sliding(&Body::ALL, &[Controller::Preview], &extra, progress)?;
     let preview_sinusoid_options = SinusoidOptions {
@@ -308,6 +340,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         cluster_stiffness,
         mesh,
         surface_mesh,
+        thesis_files_mesh,
         preview_sliding,
         preview_sinusoid,
         noisy_sliding,
@@ -335,6 +368,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "preview_frequencies_hz": o.preview_frequencies_hz,
             "noisy_sensor": { "noise_std_N": o.noisy_sensor.noise_std, "latency_steps": o.noisy_sensor.latency_steps },
             "cluster_stiffness_sweep": o.cluster_stiffness_sweep,
+            "thesis_sponge_files": o.thesis_sponge_files,
         },
         "wall_s": r.wall_s,
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
@@ -349,6 +383,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "stiffness_sweep_clusters": r.cluster_stiffness,
         "mesh_sweep": r.mesh,
         "surface_mesh_sweep": r.surface_mesh,
+        "thesis_files_mesh_sweep": r.thesis_files_mesh,
         "preview": { "summary": r.preview_summary(), "sliding_runs": r.preview_sliding, "sinusoid_runs": r.preview_sinusoid },
         "noisy": { "summary": r.noisy_summary(), "runs": r.noisy_sliding },
     })

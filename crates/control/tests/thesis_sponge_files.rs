@@ -1,0 +1,82 @@
+//! Test 3.2 on the thesis's own sponge files, `sponge_default.yaml` (`Cheese.STL`) and its
+//! "refined" `sponge_moreV.yaml` (`Cheese.3DS`, 10× the kMT), loaded with
+//! [`SpongeSpec::from_adf`] from `../shared/ambf-reference` (test fixtures; never part of the
+//! repository) and met, as their `flags: 18` ask, by Bullet's cluster contact.
+
+use control::experiment::{PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, is_completed, sponge_file_sweep};
+use sim_core::math::Vector;
+use sim_core::model::RigidContact;
+use std::path::{Path, PathBuf};
+
+fn thesis_sponge(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/ambf-reference/thesis/descriptions/multi-bodies/BODIES_EXPERIMENTS")
+        .join(name)
+}
+
+#[test]
+fn thesis_sponge_file_is_centred_under_the_path_on_the_table_with_its_own_contact() {
+    let spec = SpongeSpec::from_adf(&[thesis_sponge("sponge_default.yaml")]).expect("sponge_default.yaml loads");
+    assert_eq!(spec.rigid_contact, RigidContact::Clusters, "flags: 18, clusters: 0");
+    assert_eq!(spec.material.k_mt, 0.0001);
+    let SpongeShape::Adf(sponge) = &spec.shape else { panic!("a file sponge") };
+    let lo = sponge.desc.nodes.iter().fold(Vector::splat(f64::INFINITY), |a, &n| a.min(n));
+    let hi = sponge.desc.nodes.iter().fold(Vector::splat(f64::NEG_INFINITY), |a, &n| a.max(n));
+    // Cheese.STL's box at scale 1; 1e-9 m of round-off from moving 251 nodes by ~1 m.
+    for (got, want) in [((lo.x + hi.x) / 2.0, PATH_CENTRE[0]), ((lo.y + hi.y) / 2.0, PATH_CENTRE[1]), (lo.z, 0.0)] {
+        assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    }
+    for (got, want) in sponge.size.iter().zip([1.228, 1.228, 0.426]) {
+        assert!((got - want).abs() < 1e-3, "size {:?}", sponge.size);
+    }
+    assert!((sponge.mass - 10.0).abs() < 1e-9, "mass {}", sponge.mass);
+    // The top is the 8 × 8 cells of the grid, two triangles each, plus the triangles of the
+    // circle Cheese.STL carries on its top; no side or bottom face.
+    assert!(sponge.top_triangles.len() >= 128, "{} top triangles", sponge.top_triangles.len());
+    let top_z = |t: &[u32; 3]| t.iter().map(|&i| sponge.desc.nodes[i as usize].z).fold(f64::INFINITY, f64::min);
+    let mut low: Vec<f64> = sponge.top_triangles.iter().map(top_z).filter(|&z| z <= hi.z - 1e-3).collect();
+    low.sort_by(f64::total_cmp);
+    assert!(
+        low.is_empty(),
+        "{} of {} top triangles off the top face (at {}): {low:?}",
+        low.len(),
+        sponge.top_triangles.len(),
+        hi.z
+    );
+}
+
+/// The thesis (§5.3.2): on the refined mesh "no relevant variations in the read Z coordinate are
+/// observed, and the force recorded tracks the desired one more accurately". With the thesis's
+/// two files and their cluster contact, sponge_moreV must give both the smoother force (RMS of
+/// the filtered force's tick-to-tick change) and the smaller error integral, each by the
+/// paired Wilcoxon test at p < 0.05 (6 paired runs: all 6 in one direction gives 2/64).
+/// Measured with 10 runs (`probesim experiment mesh-sweep --sponge-file … --sponge-file …`):
+/// roughness 0.0282 vs 0.0082 N, mean |F − F*| 0.075 vs 0.017 N, both p = 0.0020.
+#[test]
+fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
+    let sponges: Vec<SpongeSpec> = ["sponge_default.yaml", "sponge_moreV.yaml"]
+        .iter()
+        .map(|f| SpongeSpec::from_adf(&[thesis_sponge(f)]).expect("thesis sponge file loads"))
+        .collect();
+    let options = SlidingOptions { runs: 6, ..SlidingOptions::default() };
+    let sweep = sponge_file_sweep(&options, &sponges, &|| {}).expect("the sweep runs");
+    for c in &sweep.conditions {
+        let s = &c.summary;
+        println!(
+            "{}: mean |F − F*| {:?} N, roughness {:?} N",
+            s.condition, s.mean_abs_error_n, c.mean_force_roughness_n
+        );
+        assert!(c.runs.iter().all(is_completed), "{}: a run did not complete", s.condition);
+        assert_eq!(s.penetrated, 0, "{}", s.condition);
+        assert!(s.max_contact_force_n < 6.0, "{}: {} N on the sponge", s.condition, s.max_contact_force_n);
+    }
+    let [coarse, refined] = [&sweep.conditions[0], &sweep.conditions[1]];
+    let roughness = |c: &control::experiment::SweepCondition| c.mean_force_roughness_n.expect("completed runs");
+    let error = |c: &control::experiment::SweepCondition| c.summary.mean_abs_error_n.expect("completed runs");
+    assert!(roughness(refined) < roughness(coarse), "roughness {} vs {} N", roughness(refined), roughness(coarse));
+    assert!(error(refined) < error(coarse), "mean error {} vs {} N", error(refined), error(coarse));
+    for c in sweep.comparisons.iter().chain(&sweep.roughness_comparisons) {
+        let p = c.p_value.expect("6 pairs give a p value");
+        assert!(p < 0.05, "{} vs {}: p = {p}", c.a, c.b);
+    }
+}
