@@ -3,7 +3,9 @@
 //! [`SpongeSpec::from_adf`] from `../shared/ambf-reference` (test fixtures; never part of the
 //! repository) and met, as their `flags: 18` ask, by Bullet's cluster contact.
 
-use control::experiment::{PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, is_completed, sponge_file_sweep};
+use control::experiment::{
+    PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, is_completed, share_above, sponge_file_sweep,
+};
 use sim_core::math::Vector;
 use sim_core::model::RigidContact;
 use std::path::{Path, PathBuf};
@@ -51,7 +53,7 @@ fn thesis_sponge_file_is_centred_under_the_path_on_the_table_with_its_own_contac
 /// the filtered force's tick-to-tick change) and the smaller error integral, each by the
 /// paired Wilcoxon test at p < 0.05 (6 paired runs: all 6 in one direction gives 2/64).
 /// Measured with 10 runs (`probesim experiment mesh-sweep --sponge-file … --sponge-file …`):
-/// roughness 0.0282 vs 0.0082 N, mean |F − F*| 0.075 vs 0.017 N, both p = 0.0020.
+/// roughness 0.0282 vs 0.0082 N, mean |F − F*| 0.075 vs 0.016 N, both p = 0.0020.
 #[test]
 fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
     let sponges: Vec<SpongeSpec> = ["sponge_default.yaml", "sponge_moreV.yaml"]
@@ -75,6 +77,14 @@ fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
     let error = |c: &control::experiment::SweepCondition| c.summary.mean_abs_error_n.expect("completed runs");
     assert!(roughness(refined) < roughness(coarse), "roughness {} vs {} N", roughness(refined), roughness(coarse));
     assert!(error(refined) < error(coarse), "mean error {} vs {} N", error(refined), error(coarse));
+    // The thesis's bound for the refined sponge, 0.25 N, broken only in its spikes at the
+    // direction changes (measured, 10 runs: 0–2.8 % of the time; the coarse file 10.5–12.8 %).
+    let share = |c: &control::experiment::SweepCondition| {
+        let shares: Vec<f64> = c.runs.iter().filter_map(|r| share_above(r, 0.25)).collect();
+        shares.iter().sum::<f64>() / shares.len() as f64
+    };
+    println!("time over 0.25 N: coarse {:.4}, refined {:.4}", share(coarse), share(refined));
+    assert!(share(refined) < share(coarse) / 3.0, "time over 0.25 N: {} vs {}", share(refined), share(coarse));
     for c in sweep.comparisons.iter().chain(&sweep.roughness_comparisons) {
         let p = c.p_value.expect("6 pairs give a p value");
         assert!(p < 0.05, "{} vs {}: p = {p}", c.a, c.b);

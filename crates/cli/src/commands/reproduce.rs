@@ -36,7 +36,7 @@ pub struct ReproduceArgs {
     /// Base seed of the path offsets and sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Skip Test 3.1 with the thesis files' cluster contact (60 of the 317 default runs, about a
+    /// Skip Test 3.1 with the thesis files' cluster contact (60 of the 337 default runs, about a
     /// third of the time); node-contact Test 3.1 still runs.
     #[arg(long)]
     no_cluster_sweep: bool,

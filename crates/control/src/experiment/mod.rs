@@ -40,7 +40,7 @@ pub use shaft_drift::{DriftFit, shaft_drift_fit};
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
-    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, sponge_file_sweep, stiffness_sweep,
+    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, share_above, sponge_file_sweep, stiffness_sweep,
     stiffness_sweep_name, surface_mesh_sweep,
 };
 

@@ -163,6 +163,16 @@ pub fn force_roughness(run: &Run) -> Option<f64> {
     Some((sum / (f.len() - 1) as f64).sqrt())
 }
 
+/// Share (0–1) of the rows from the approach on whose |F − F*| exceeds `bound` (N), or `None`
+/// without such rows: how much of a run breaks a bound like the thesis's "an absolute error
+/// contained below 0.25 N" for its refined sponge, whose spikes it allowed at the start and at
+/// the direction changes only.
+pub fn share_above(run: &Run, bound: f64) -> Option<f64> {
+    let start = run.approach_reached_s?;
+    let after: Vec<f64> = run.rows.iter().filter(|r| r.t >= start).map(|r| r.error.abs()).collect();
+    (!after.is_empty()).then(|| after.iter().filter(|&&e| e > bound).count() as f64 / after.len() as f64)
+}
+
 fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError> {
     if values.iter().any(|v| !(v.is_finite() && (0.0..=1.0).contains(v))) {
         return Err(ExperimentError::invalid(field, format!("every value must be in [0, 1], got {values:?}")));

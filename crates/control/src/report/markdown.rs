@@ -3,10 +3,13 @@
 use super::Reproduction;
 use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING};
 use super::thesis::{
-    THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_SINUSOID,
-    THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
+    THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_MESH, THESIS_MESH_FILES, THESIS_REFINED_BOUND_N,
+    THESIS_SINUSOID, THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
-use crate::experiment::{Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Summary, SweepResult};
+use crate::experiment::{
+    Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Summary, SweepResult, is_completed,
+    share_above,
+};
 use std::fmt::Write;
 
 fn n(v: Option<f64>) -> String {
@@ -263,7 +266,8 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         s,
         "The hollow {} × {} × {} m box surface of {} kg (`Cheese.STL`'s size and mass), meshed with \
          the surface grids below (nodes along x, y, z). Smoothness = RMS of the filtered force's tick-to-tick difference after the \
-         approach (N per 10 ms tick). Thesis: {THESIS_MESH}.\n",
+         approach (N per 10 ms tick). Time over {THESIS_REFINED_BOUND_N} N = share of the ticks after the approach whose \
+         \\|F − F*\\| exceeds the thesis's bound for its refined mesh. Thesis: {THESIS_MESH}.\n",
         crate::experiment::THESIS_SPONGE_SIZE[0],
         crate::experiment::THESIS_SPONGE_SIZE[1],
         crate::experiment::THESIS_SPONGE_SIZE[2],
@@ -347,17 +351,20 @@ fn thesis_files_mesh_section(s: &mut String, r: &Reproduction) {
 fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
     let _ = writeln!(
         s,
-        "| {what} | completed | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {what} | completed | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | time over {THESIS_REFINED_BOUND_N} N | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for c in &sweep.conditions {
+        let shares: Vec<f64> =
+            c.runs.iter().filter(|r| is_completed(r)).filter_map(|r| share_above(r, THESIS_REFINED_BOUND_N)).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             c.value,
             completed(&c.summary),
             n(c.summary.mean_abs_error_n),
             n(c.summary.max_abs_error_n),
+            mean(&shares).map_or_else(|| "—".to_string(), |v| format!("{:.1} %", 100.0 * v)),
             n(mean(&c.summary.error_integral_ns)),
             p(c.mean_force_roughness_n),
             safety(&c.summary)

@@ -18,8 +18,9 @@ pub const DEFAULT_RUNS: usize = 10;
 /// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
-pub const DEFAULT_TIMING: &str = "measured with every condition (317 runs, 53 figures) on an otherwise idle \
-     2-core machine, release build: 6 min 40 s wall (759 s CPU) on 2026-12-21. Without the cluster-contact \
+pub const DEFAULT_TIMING: &str = "measured with every condition (337 runs with the thesis's sponge files, 58 \
+     figures) on an otherwise idle 2-core machine, release build: 4 min 36 s wall (530 s CPU) on 2026-12-22; \
+     without those files (317 runs) the slower machine of 2026-12-21 took 6 min 40 s (759 s CPU). Without the cluster-contact \
      Test 3.1 (257 runs) a run of that day took 4 min 27 s, and the slower machine of 2026-12-18 took \
      8 min 57 s and 9 min 29 s";
 

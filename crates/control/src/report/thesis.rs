@@ -39,6 +39,10 @@ pub const THESIS_KMT_P: [(f64, f64, f64); 3] = [(0.0005, 0.005, 0.0137), (0.005,
 pub const THESIS_SINUSOID: [(f64, &str); 3] =
     [(0.1, "trace < 0.1 N"), (1.0, "trace 0.2–0.3 N"), (5.0, "Fig. 5.6 only, no value in the text")];
 
+/// The thesis's bound on the refined sponge's |F − F*| (§5.3.2: "contained below the 0.25N",
+/// spikes at the start and at direction changes aside), N.
+pub const THESIS_REFINED_BOUND_N: f64 = 0.25;
+
 /// Test 3.2, in words.
 pub const THESIS_MESH: &str = "refined mesh: |F − F*| < 0.25 N, no Z jumps except at start and direction changes";
 
