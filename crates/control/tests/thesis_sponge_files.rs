@@ -4,7 +4,8 @@
 //! repository) and met, as their `flags: 18` ask, by Bullet's cluster contact.
 
 use control::experiment::{
-    PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, is_completed, share_above, sponge_file_sweep,
+    PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, StiffnessSweepOptions, is_completed, share_above,
+    sponge_file_sweep, stiffness_sweep,
 };
 use sim_core::math::Vector;
 use sim_core::model::RigidContact;
@@ -86,6 +87,44 @@ fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
     println!("time over 0.25 N: coarse {:.4}, refined {:.4}", share(coarse), share(refined));
     assert!(share(refined) < share(coarse) / 3.0, "time over 0.25 N: {} vs {}", share(refined), share(coarse));
     for c in sweep.comparisons.iter().chain(&sweep.roughness_comparisons) {
+        let p = c.p_value.expect("6 pairs give a p value");
+        assert!(p < 0.05, "{} vs {}: p = {p}", c.a, c.b);
+    }
+}
+
+/// Test 3.1 as the thesis ran it: kLST and kMT varied in `sponge_default.yaml` itself, with the
+/// file's cluster contact. The thesis's trends (Tables G.2, G.3): a stiffer kLST and a stiffer
+/// kMT each lower the error integral, every pair at p < 0.05 (6 paired runs; all 6 one way
+/// gives 2/64). Measured with 10 runs (`probesim experiment stiffness-sweep --sponge-file
+/// sponge_default.yaml`): kLST 0.008 / 0.08 / 0.8 gives 0.172 / 0.121 / 0.071 N (thesis 0.18 /
+/// 0.14 / 0.10), kMT 0.0005 / 0.005 / 0.05 gives 0.072 / 0.038 / 0.013 N (thesis 0.16 / 0.09 /
+/// 0.05), every pair p = 0.0020. Not asserted: the 6 N limit. The cluster joints' impulses push
+/// the ball to 7.4–10 N at kLST 0.008 and 5.5 N at 0.08 while the servo spring stays ≤ 4.1 N
+/// (Bullet's model as the files run it; the report's safety section lists those runs).
+#[test]
+fn thesis_sponge_file_shows_the_thesis_klst_and_kmt_trends() {
+    let sponge = SpongeSpec::from_adf(&[thesis_sponge("sponge_default.yaml")]).expect("sponge_default.yaml loads");
+    let options = StiffnessSweepOptions {
+        sliding: SlidingOptions { runs: 6, ..SlidingOptions::default() },
+        sponge,
+        ..StiffnessSweepOptions::default()
+    };
+    let sweep = stiffness_sweep(&options, &|| {}).expect("the sweep runs");
+    assert_eq!(sweep.experiment, "file-stiffness-sweep");
+    for parameter in ["kLST", "kMT"] {
+        let conditions: Vec<_> = sweep.conditions.iter().filter(|c| c.parameter == parameter).collect();
+        assert_eq!(conditions.len(), 3, "{parameter}");
+        for pair in conditions.windows(2) {
+            let (soft, stiff) = (&pair[0].summary, &pair[1].summary);
+            println!(
+                "{}: {:?} N, {}: {:?} N",
+                soft.condition, soft.mean_abs_error_n, stiff.condition, stiff.mean_abs_error_n
+            );
+            assert!(stiff.mean_abs_error_n < soft.mean_abs_error_n, "{} vs {}", stiff.condition, soft.condition);
+        }
+        assert!(conditions.iter().all(|c| c.runs.iter().all(is_completed)), "{parameter}: a run did not complete");
+    }
+    for c in &sweep.comparisons {
         let p = c.p_value.expect("6 pairs give a p value");
         assert!(p < 0.05, "{} vs {}: p = {p}", c.a, c.b);
     }

@@ -36,8 +36,9 @@ pub struct ReproduceArgs {
     /// Base seed of the path offsets and sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Skip Test 3.1 with the thesis files' cluster contact (60 of the 337 default runs, about a
-    /// third of the time); node-contact Test 3.1 still runs.
+    /// Skip Test 3.1 with the thesis files' cluster contact, on the built-in thesis-like sponge and
+    /// on the thesis's own file (120 of the 397 default runs, about a third of the time);
+    /// node-contact Test 3.1 still runs.
     #[arg(long)]
     no_cluster_sweep: bool,
     /// Folder with the thesis's sponge_default.yaml and sponge_moreV.yaml (and their meshes) for

@@ -139,8 +139,8 @@ pub struct SweepCondition {
 /// A sweep's conditions and the paired comparisons between them.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepResult {
-    /// "stiffness-sweep", "cluster-stiffness-sweep", "mesh-sweep", "surface-mesh-sweep" or
-    /// "file-mesh-sweep".
+    /// "stiffness-sweep", "cluster-stiffness-sweep", "file-stiffness-sweep", "mesh-sweep",
+    /// "surface-mesh-sweep" or "file-mesh-sweep".
     pub experiment: &'static str,
     /// Conditions, in sweep order.
     pub conditions: Vec<SweepCondition>,
@@ -182,7 +182,7 @@ fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError
 
 /// Test 3.1: Cartesian sliding at 2 N on `options.sponge` for each kLST (at its kMT) and each
 /// kMT (at its kLST), `sliding.runs` paired runs each. Either list may be empty, not both.
-/// Named per [`stiffness_sweep_name`].
+/// Named per [`stiffness_sweep_name`], or "file-stiffness-sweep" for a sponge from a file.
 pub fn stiffness_sweep(
     options: &StiffnessSweepOptions,
     progress: &(dyn Fn() + Sync),
@@ -204,7 +204,13 @@ pub fn stiffness_sweep(
         s.material.k_mt = k;
         specs.push(("kMT", format!("{k}"), s));
     }
-    run_sweep(stiffness_sweep_name(options.sponge.rigid_contact), &options.sliding, specs, progress)
+    // A sponge from a file gets its own name, so that its runs never share a folder with the
+    // built-in sponge's sweep of the same contact.
+    let name = match options.sponge.shape {
+        SpongeShape::Adf(_) => "file-stiffness-sweep",
+        _ => stiffness_sweep_name(options.sponge.rigid_contact),
+    };
+    run_sweep(name, &options.sliding, specs, progress)
 }
 
 /// The experiment name (and figure, CSV folder prefix) of a stiffness sweep with `contact`:

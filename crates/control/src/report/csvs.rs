@@ -34,7 +34,8 @@ pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf
     let sweeps = [&r.stiffness, &r.surface_mesh, &r.mesh]
         .into_iter()
         .chain(r.cluster_stiffness.as_ref())
-        .chain(r.thesis_files_mesh.as_ref());
+        .chain(r.thesis_files_mesh.as_ref())
+        .chain(r.thesis_file_stiffness.as_ref());
     for (sweep, condition) in sweeps.flat_map(|s| s.conditions.iter().map(move |c| (s.experiment, c))) {
         let folder = root.join(sweep).join(format!("{}-{}", condition.parameter, condition.value));
         for run in &condition.runs {

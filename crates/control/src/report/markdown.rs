@@ -260,6 +260,26 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
         sweep_table(&mut s, sweep, "kMT", &THESIS_KMT, &THESIS_KMT_P);
         links.link(&mut s, &format!("{}-", sweep.experiment));
     }
+    if let Some(sweep) = &r.thesis_file_stiffness {
+        let file = r.options.thesis_sponge_files.first().map_or_else(String::new, |f| f.display().to_string());
+        let runs = || sweep.conditions.iter().flat_map(|c| &c.runs);
+        let contact = runs().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
+        let servo = runs().map(|x| x.safety.max_servo_force_n).fold(0.0, f64::max);
+        let _ = writeln!(s, "\n### Test 3.1 on the thesis's own file\n");
+        let _ = writeln!(
+            s,
+            "The same runs and paths on the sponge of `{file}` itself, the file whose kLST and kMT the thesis \
+             varied: its `Cheese.STL` mesh, 10 kg and `config`, with its own cluster contact (`flags: 18`, \
+             `clusters: 0`), placed and settled as in Test 3.2 on the thesis's files below. Here the contact \
+             force on the ball reaches {contact:.2} N while the servo spring's force K·(q3 commanded − q3 read) stays \
+             at or below {servo:.2} N: \
+             the impulses of Bullet's cluster joints (the README lists the artefacts of that model, kept \
+             because the thesis files ran with them); the safety section lists every run over the limit.\n"
+        );
+        sweep_table(&mut s, sweep, "kLST", &THESIS_KLST, &THESIS_KLST_P);
+        sweep_table(&mut s, sweep, "kMT", &THESIS_KMT, &THESIS_KMT_P);
+        links.link(&mut s, "file-stiffness-sweep-");
+    }
 
     let _ = writeln!(s, "\n## Test 3.2: thesis-like sponge, coarse vs refined surface mesh\n");
     let _ = writeln!(
@@ -517,10 +537,26 @@ fn noisy_section(s: &mut String, r: &Reproduction) {
 fn safety_section(s: &mut String, r: &Reproduction) {
     let runs = r.all_runs();
     let limit = r.options.control.force_limit;
-    let over: Vec<String> = runs
+    // Grouped per condition: "file-stiffness-sweep sponge cartesian kLST = 0.008: runs 0, 1, 2".
+    let mut over: Vec<(String, Vec<usize>)> = Vec::new();
+    for x in runs.iter().filter(|x| x.safety.force_limit_exceeded) {
+        let mut condition = format!("{} {} {}", x.experiment, x.body.name(), x.controller.name());
+        if x.experiment.ends_with("sweep") {
+            // A sweep's variation starts with its condition, e.g. "kLST = 0.008, path offset …".
+            condition = format!("{condition} {}", x.variation.split(", ").next().unwrap_or_default());
+        }
+        match over.iter_mut().find(|(c, _)| *c == condition) {
+            Some((_, indices)) => indices.push(x.index),
+            None => over.push((condition, vec![x.index])),
+        }
+    }
+    let over_runs: usize = over.iter().map(|(_, indices)| indices.len()).sum();
+    let over: Vec<String> = over
         .iter()
-        .filter(|x| x.safety.force_limit_exceeded)
-        .map(|x| format!("{} {} {} run {}", x.experiment, x.body.name(), x.controller.name(), x.index))
+        .map(|(condition, indices)| {
+            let list: Vec<String> = indices.iter().map(usize::to_string).collect();
+            format!("{condition}: run{} {}", if indices.len() > 1 { "s" } else { "" }, list.join(", "))
+        })
         .collect();
     let through = runs.iter().filter(|x| x.safety.penetrated).count();
     let max_force = runs.iter().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
@@ -537,8 +573,8 @@ fn safety_section(s: &mut String, r: &Reproduction) {
         "## Safety\n\n{} runs: largest contact force {max_force:.2} N (limit {limit} N), {} over the limit{}, \
          {through} with the ball through a surface.{supervisor}\n",
         runs.len(),
-        over.len(),
-        if over.is_empty() { String::new() } else { format!(" ({})", over.join(", ")) }
+        over_runs,
+        if over.is_empty() { String::new() } else { format!(" ({})", over.join("; ")) }
     );
 }
 

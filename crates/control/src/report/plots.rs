@@ -439,6 +439,9 @@ pub(crate) fn draw_all(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, Rep
         sweep_figures(dir, sweep, &mut files)?;
     }
     sweep_figures(dir, &r.surface_mesh, &mut files)?;
+    if let Some(sweep) = &r.thesis_file_stiffness {
+        sweep_figures(dir, sweep, &mut files)?;
+    }
     if let Some(sweep) = &r.thesis_files_mesh {
         sweep_figures(dir, sweep, &mut files)?;
     }

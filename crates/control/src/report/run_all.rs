@@ -18,8 +18,8 @@ pub const DEFAULT_RUNS: usize = 10;
 /// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
-pub const DEFAULT_TIMING: &str = "measured with every condition (337 runs with the thesis's sponge files, 58 \
-     figures) on an otherwise idle 2-core machine, release build: 4 min 36 s wall (530 s CPU) on 2026-12-22; \
+pub const DEFAULT_TIMING: &str = "measured with every condition (397 runs with the thesis's sponge files, 66 \
+     figures) on an otherwise idle 2-core machine, release build: 5 min 48 s wall (666 s CPU) on 2026-12-22; \
      without those files (317 runs) the slower machine of 2026-12-21 took 6 min 40 s (759 s CPU). Without the cluster-contact \
      Test 3.1 (257 runs) a run of that day took 4 min 27 s, and the slower machine of 2026-12-18 took \
      8 min 57 s and 9 min 29 s";
@@ -111,6 +111,11 @@ impl ReproduceOptions {
             + (self.surface_mesh_counts.len() + self.surface_mesh_k_mt.len()) * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
             + self.thesis_sponge_files.len() * self.runs
+            + if self.cluster_stiffness_sweep && !self.thesis_sponge_files.is_empty() {
+                (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
+            } else {
+                0
+            }
     }
 
     fn sliding(&self) -> SlidingOptions {
@@ -157,6 +162,10 @@ pub struct Reproduction {
     pub surface_mesh: SweepResult,
     /// Test 3.2 on [`ReproduceOptions::thesis_sponge_files`], if any were given.
     pub thesis_files_mesh: Option<SweepResult>,
+    /// Test 3.1 on the first of [`ReproduceOptions::thesis_sponge_files`] (the thesis varied
+    /// kLST and kMT in `sponge_default.yaml`), with its own cluster contact, if files were given
+    /// and [`ReproduceOptions::cluster_stiffness_sweep`] is on.
+    pub thesis_file_stiffness: Option<SweepResult>,
     /// Wall time of the whole reproduction (s).
     pub wall_s: f64,
 }
@@ -209,6 +218,7 @@ impl Reproduction {
             .chain(self.cluster_stiffness.iter().flat_map(|s| &s.conditions))
             .chain(&self.surface_mesh.conditions)
             .chain(self.thesis_files_mesh.iter().flat_map(|s| &s.conditions))
+            .chain(self.thesis_file_stiffness.iter().flat_map(|s| &s.conditions))
             .chain(&self.mesh.conditions)
             .flat_map(|c| c.runs.iter());
         self.approach
@@ -292,6 +302,13 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     } else {
         None
     };
+    let thesis_file_stiffness = match thesis_sponges.first() {
+        Some(sponge) if options.cluster_stiffness_sweep => {
+            let file_options = StiffnessSweepOptions { sponge: sponge.clone(), ..stiffness_options.clone() };
+            Some(experiment::stiffness_sweep(&file_options, progress)?)
+        }
+        _ => None,
+    };
     let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
     let mesh = if options.mesh_counts.is_empty() {
         SweepResult {
@@ -342,6 +359,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         mesh,
         surface_mesh,
         thesis_files_mesh,
+        thesis_file_stiffness,
         preview_sliding,
         preview_sinusoid,
         noisy_sliding,
@@ -382,6 +400,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
         "stiffness_sweep": r.stiffness,
         "stiffness_sweep_clusters": r.cluster_stiffness,
+        "stiffness_sweep_thesis_file": r.thesis_file_stiffness,
         "mesh_sweep": r.mesh,
         "surface_mesh_sweep": r.surface_mesh,
         "thesis_files_mesh_sweep": r.thesis_files_mesh,
