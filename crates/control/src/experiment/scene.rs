@@ -196,8 +196,8 @@ impl SpongeSpec {
     /// settled first: [`SURFACE_SPONGE_RCM_ABOVE`] for the thesis-like hollow sponge, whose
     /// softest sweep conditions take the ball 10 cm down; [`RCM_ABOVE_SURFACE`], as for every
     /// other body, for a sponge from a file. Why not the closer RCM for files too: the nearer
-    /// the RCM to the path, the wider the shaft swings (41° instead of 31° at the path's far
-    /// corner), and the error with it. A 25 × 25 × 5 cm 9 × 9 × 5 lattice written as an ADF
+    /// the RCM to the path, the wider the shaft swings (43° instead of 32° from vertical at the
+    /// waypoint (−0.08, 0.05)), and the error with it. A 25 × 25 × 5 cm 9 × 9 × 5 lattice written as an ADF
     /// file, Cartesian law, 10 runs: 0.052 N at 0.11 m, 0.036 N at 0.16 m (the same lattice
     /// built in: 0.037 N). On the thesis's `sponge_default.yaml` the ball goes 1 cm down at
     /// 2 N, well inside the reach.

@@ -272,9 +272,10 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
              varied: its `Cheese.STL` mesh, 10 kg and `config`, with its own cluster contact (`flags: 18`, \
              `clusters: 0`), placed and settled as in Test 3.2 on the thesis's files below. Here the contact \
              force on the ball reaches {contact:.2} N while the servo spring's force K·(q3 commanded − q3 read) stays \
-             at or below {servo:.2} N: \
-             the impulses of Bullet's cluster joints (the README lists the artefacts of that model, kept \
-             because the thesis files ran with them); the safety section lists every run over the limit.\n"
+             at or below {servo:.2} N: the excess is not the insertion's push but the contact's reaction \
+             to the path dragging the ball through the softest sponge, which the position-held outer joints \
+             impose and the insertion supervisor does not limit (see the README); the safety section lists \
+             every run over the limit.\n"
         );
         sweep_table(&mut s, sweep, "kLST", &THESIS_KLST, &THESIS_KLST_P);
         sweep_table(&mut s, sweep, "kMT", &THESIS_KMT, &THESIS_KMT_P);
