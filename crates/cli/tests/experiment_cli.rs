@@ -1,7 +1,24 @@
 //! `probesim experiment`'s option checks, end to end.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// Runs `probesim ARGS --out DIR` and checks that it is a usage error (exit 2) whose message
+/// holds every `expected` text, and that nothing was written to DIR.
+fn assert_usage_error_before_output(args: &[&str], dir: &Path, expected: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .args(args)
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .expect("the probesim binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "{args:?}: expected '{e}' in: {stderr}");
+    }
+    assert!(!dir.exists(), "{args:?} wrote output before failing");
+}
 
 #[test]
 fn bad_gains_filter_and_servo_are_usage_errors_before_any_output() {
@@ -15,17 +32,9 @@ fn bad_gains_filter_and_servo_are_usage_errors_before_any_output() {
         (&["--insertion-stiffness", "0"], "'insertion_stiffness': must be finite and > 0 N/m, got 0"),
     ];
     for (args, expected) in cases {
-        let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-            .args(["experiment", "joint", "--body", "cylinder", "--runs", "1", "--segment-s", "0.5"])
-            .args(args)
-            .arg("--out")
-            .arg(&dir)
-            .output()
-            .expect("the probesim binary runs");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(stderr.contains(expected), "{args:?}: {stderr}");
-        assert!(!dir.exists(), "{args:?} wrote output before failing");
+        let mut all = vec!["experiment", "joint", "--body", "cylinder", "--runs", "1", "--segment-s", "0.5"];
+        all.extend_from_slice(args);
+        assert_usage_error_before_output(&all, &dir, &[expected]);
     }
 }
 
@@ -60,19 +69,10 @@ fn bad_sponge_files_are_usage_errors_naming_the_file_before_any_output() {
         (vec!["joint", "--body", "cylinder", "--sponge-file", &small], vec!["run it with body sponge"]),
     ];
     for (args, expected) in cases {
-        let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-            .arg("experiment")
-            .args(&args)
-            .args(["--runs", "1", "--segment-s", "0.5", "--out"])
-            .arg(&dir)
-            .output()
-            .expect("the probesim binary runs");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        for e in expected {
-            assert!(stderr.contains(e), "{args:?}: expected '{e}' in: {stderr}");
-        }
-        assert!(!dir.exists(), "{args:?} wrote output before failing");
+        let mut all = vec!["experiment"];
+        all.extend_from_slice(&args);
+        all.extend_from_slice(&["--runs", "1", "--segment-s", "0.5"]);
+        assert_usage_error_before_output(&all, &dir, &expected);
     }
 }
 
@@ -84,16 +84,11 @@ fn reproduce_thesis_files_without_the_sponge_files_is_a_usage_error_before_any_r
     let _ = std::fs::remove_dir_all(&dir);
     let empty = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no-thesis-files-here");
     std::fs::create_dir_all(&empty).expect("temporary folder");
-    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-        .args(["reproduce", "--runs", "1", "--segment-s", "0.5", "--thesis-files"])
-        .arg(&empty)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .expect("the probesim binary runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let empty_text = empty.display().to_string();
     let missing = empty.join("sponge_default.yaml").display().to_string();
-    assert!(stderr.contains(&missing) && stderr.contains("sponge_moreV.yaml"), "{stderr}");
-    assert!(!dir.exists(), "wrote output before failing");
+    assert_usage_error_before_output(
+        &["reproduce", "--runs", "1", "--segment-s", "0.5", "--thesis-files", &empty_text],
+        &dir,
+        &[&missing, "sponge_moreV.yaml"],
+    );
 }
