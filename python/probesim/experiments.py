@@ -54,18 +54,17 @@ def run(
     body replaces the built-in sponge, as ``--sponge-file``; ``sponge_contact``: "nodes",
     "clusters" or None (the file's own; node contact for the built-in sponges).
     Unknown or out-of-range options raise :class:`probesim.InvalidArgument`; a sponge file
-    that does not parse raises :class:`probesim.SceneError` (with ``.path`` and ``.line``).
+    that cannot be read or parsed raises :class:`probesim.SceneError` (``.path`` and ``.line``
+    name the offending place when there is one; an unreadable file is named in the message).
     """
     unknown = sorted(set(options) - set(_OPTIONS))
     if unknown:
         raise _probesim.InvalidArgument(
             f"unknown experiment option(s) {unknown}; accepted: {list(_OPTIONS)}"
         )
-    sponge_file = options.get("sponge_file")
-    if isinstance(sponge_file, (str, PathLike)):
-        options["sponge_file"] = [sponge_file]
-    elif sponge_file is None:
-        options.pop("sponge_file", None)
+    # One path is the common case; the extension takes a list (mesh-sweep compares several).
+    if isinstance(options.get("sponge_file"), (str, PathLike)):
+        options["sponge_file"] = [options["sponge_file"]]
     summary_json, runs_json, columns = _probesim.run_experiment(
         name, body=body, controller=controller, seed=seed, runs=runs, **options
     )
