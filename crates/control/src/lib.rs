@@ -10,6 +10,7 @@ pub mod experiment;
 pub mod filter;
 pub mod force_law;
 pub mod metrics;
+pub mod page_trend;
 pub mod pid;
 pub mod preview;
 pub mod report;

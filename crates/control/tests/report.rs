@@ -101,6 +101,32 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
     let thesis_sponge = &json["sliding_thesis_sponge"]["summary"];
     assert_eq!(thesis_sponge["conditions"].as_array().map(Vec::len), Some(2));
     assert_eq!(thesis_sponge["comparisons"].as_array().map(Vec::len), Some(1));
+    // The targets table stands first and says what summary.json's `targets` say, row by row.
+    assert!(at("## Targets") < at("## Safety"), "targets come first");
+    let targets = json["targets"].as_array().expect("summary.json has targets");
+    let section = &md[at("## Targets")..at("## Safety")];
+    let rows: Vec<&str> = section.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| |")).collect();
+    assert_eq!(rows.len(), targets.len(), "one row per target:\n{section}");
+    for (row, t) in rows.iter().zip(targets) {
+        let verdict = match t["met"].as_bool() {
+            Some(true) => "| met |",
+            Some(false) => "| **missed** |",
+            None => "| — |",
+        };
+        assert!(row.ends_with(verdict), "{row} vs {t}");
+    }
+    // Every sliding condition has its ideal-sensor bound; with one run nothing has a p value,
+    // so no trend is decided, and one sinusoid frequency leaves the frequency trend undecided.
+    for body in ["cylinder", "sponge", "cloth"] {
+        for law in ["Cartesian", "joint"] {
+            let target = format!("{law} sliding on the {body}, ideal sensor");
+            assert!(targets.iter().any(|t| t["target"].as_str().is_some_and(|s| s.starts_with(&target))), "{target}");
+        }
+    }
+    for t in targets.iter().filter(|t| t["kind"] == "trend") {
+        assert!(t["met"].is_null(), "undecidable with 1 run per condition: {t}");
+    }
+    assert!(targets.iter().any(|t| t["kind"] == "safety" && t["met"].as_bool().is_some()));
 }
 
 fn run_with_forces(forces: &[f64]) -> Run {

@@ -99,9 +99,10 @@ fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
 /// sponge_default.yaml`): kLST 0.008 / 0.08 / 0.8 gives 0.172 / 0.121 / 0.071 N (thesis 0.18 /
 /// 0.14 / 0.10), kMT 0.0005 / 0.005 / 0.05 gives 0.072 / 0.038 / 0.013 N (thesis 0.16 / 0.09 /
 /// 0.05), every pair p = 0.0020. Not asserted: the 6 N limit. At kLST 0.008 the contact force
-/// reaches 7.4–10 N, mostly sideways as the path drags the ball through that softest sponge
-/// against the position-held outer joints, while the servo spring stays ≤ 4.1 N (5.5 N at
-/// kLST 0.08); the report's safety section lists those runs.
+/// reaches 7.4–10 N while the servo spring stays ≤ 4.1 N (5.5 N at kLST 0.08): a steep face of
+/// that softest sponge closes on the sunken ball, and no supervisor acting on the arm (tried: a
+/// magnitude-aware insertion cap, a 1 kHz path-freezing reflex) keeps it under 6 N (README).
+/// The report's safety section lists those runs.
 #[test]
 fn thesis_sponge_file_shows_the_thesis_klst_and_kmt_trends() {
     let sponge = SpongeSpec::from_adf(&[thesis_sponge("sponge_default.yaml")]).expect("sponge_default.yaml loads");

@@ -152,6 +152,8 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
          Safety = aborted/penetrated/force-limit runs, over all runs.\n"
     );
 
+    s.push_str(&super::targets::targets_section(&super::targets::target_checks(r)));
+    let _ = writeln!(s);
     safety_section(&mut s, r);
 
     let sliding = r.sliding_summary();
@@ -272,10 +274,10 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
              varied: its `Cheese.STL` mesh, 10 kg and `config`, with its own cluster contact (`flags: 18`, \
              `clusters: 0`), placed and settled as in Test 3.2 on the thesis's files below. Here the contact \
              force on the ball reaches {contact:.2} N while the servo spring's force K·(q3 commanded − q3 read) stays \
-             at or below {servo:.2} N: the excess is not the insertion's push but the contact's reaction \
-             to the path dragging the ball through the softest sponge, which the position-held outer joints \
-             impose and the insertion supervisor does not limit (see the README); the safety section lists \
-             every run over the limit.\n"
+             at or below {servo:.2} N: the excess is not the insertion's push. The ball, sunk into the softest \
+             sponge, presses on a steep face of it that closes on the ball faster than the ball moves; \
+             neither an insertion cap on the sensed force's magnitude nor a 1 kHz reflex that stops the path \
+             keeps it under 6 N (see the README). The safety section lists every run over the limit.\n"
         );
         sweep_table(&mut s, sweep, "kLST", &THESIS_KLST, &THESIS_KLST_P);
         sweep_table(&mut s, sweep, "kMT", &THESIS_KMT, &THESIS_KMT_P);

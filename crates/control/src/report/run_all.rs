@@ -390,6 +390,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "thesis_sponge_files": o.thesis_sponge_files,
         },
         "wall_s": r.wall_s,
+        "targets": super::targets::target_checks(r),
         "approach": { "summary": r.approach_summary(), "runs": r.approach },
         "sliding": { "summary": r.sliding_summary(), "runs": r.sliding },
         "cylinder_shaft_drift": {
