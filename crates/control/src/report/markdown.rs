@@ -24,7 +24,7 @@ fn mean(values: &[f64]) -> Option<f64> {
     (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
 }
 
-fn comparison_p<'c>(comparisons: &'c [Comparison], a: &str, b: &str) -> Option<&'c Comparison> {
+pub(crate) fn comparison_p<'c>(comparisons: &'c [Comparison], a: &str, b: &str) -> Option<&'c Comparison> {
     comparisons.iter().find(|c| (c.a == a && c.b == b) || (c.a == b && c.b == a))
 }
 
@@ -463,7 +463,8 @@ fn sweep_table(
     let _ = writeln!(s);
 }
 
-fn same(a: f64, b: f64) -> bool {
+/// Equal up to round-off: condition values and frequencies parsed back from their keys.
+pub(crate) fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
 }
 

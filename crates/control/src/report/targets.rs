@@ -3,6 +3,7 @@
 //! in `summary.json`. Nothing here is written by hand: every verdict comes from the runs.
 
 use super::Reproduction;
+use super::markdown::{comparison_p, same};
 use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S};
 use super::thesis::{THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_SLIDING};
 use crate::experiment::{Body, Comparison, Controller, Summary, SweepResult};
@@ -46,14 +47,8 @@ pub fn target_checks(r: &Reproduction) -> Vec<TargetCheck> {
     other_bounds(r, &mut out);
     law_trends(r, &mut out);
     frequency_trend(r, &mut out);
-    for (sweep, label) in [
-        (Some(&r.stiffness), "node contact"),
-        (r.cluster_stiffness.as_ref(), "cluster contact"),
-        (r.thesis_file_stiffness.as_ref(), "the thesis's `sponge_default.yaml`"),
-    ] {
-        if let Some(sweep) = sweep {
-            stiffness_trends(sweep, label, &mut out);
-        }
+    for (sweep, label) in stiffness_sweeps(r) {
+        stiffness_trends(sweep, label, &mut out);
     }
     for (sweep, label) in [
         (Some(&r.surface_mesh), "thesis-like surface grid"),
@@ -68,6 +63,18 @@ pub fn target_checks(r: &Reproduction) -> Vec<TargetCheck> {
     out
 }
 
+/// The Test 3.1 sweeps this reproduction ran, with how the report names them.
+fn stiffness_sweeps(r: &Reproduction) -> Vec<(&SweepResult, &'static str)> {
+    [
+        (Some(&r.stiffness), "node contact"),
+        (r.cluster_stiffness.as_ref(), "cluster contact"),
+        (r.thesis_file_stiffness.as_ref(), "the thesis's `sponge_default.yaml`"),
+    ]
+    .into_iter()
+    .filter_map(|(sweep, label)| Some((sweep?, label)))
+    .collect()
+}
+
 fn n4(v: f64) -> String {
     format!("{v:.4} N")
 }
@@ -80,7 +87,7 @@ fn condition(summary: &Summary, body: Body, controller: Controller, frequency: O
             c.body == body
                 && c.controller == controller
                 && match (c.frequency_hz, frequency) {
-                    (Some(a), Some(b)) => (a - b).abs() < 1e-9,
+                    (Some(a), Some(b)) => same(a, b),
                     (None, None) => true,
                     _ => false,
                 }
@@ -114,16 +121,11 @@ fn ideal_sensor_bounds(r: &Reproduction, out: &mut Vec<TargetCheck>) {
             }
         }
     }
-    for (sweep, label) in [
-        (Some(&r.stiffness), "node contact"),
-        (r.cluster_stiffness.as_ref(), "cluster contact"),
-        (r.thesis_file_stiffness.as_ref(), "the thesis's `sponge_default.yaml`"),
-    ] {
-        let Some(sweep) = sweep else { continue };
+    for (sweep, label) in stiffness_sweeps(r) {
         for (parameter, thesis) in [("kLST", &THESIS_KLST), ("kMT", &THESIS_KMT)] {
             for c in sweep.conditions.iter().filter(|c| c.parameter == parameter) {
                 let Some(value) = c.value.parse::<f64>().ok() else { continue };
-                let Some(&(_, t)) = thesis.iter().find(|(v, _)| (v - value).abs() <= 1e-12 * v.abs()) else {
+                let Some(&(_, t)) = thesis.iter().find(|(v, _)| same(*v, value)) else {
                     continue;
                 };
                 let label = format!("Test 3.1 {parameter} = {}, {label}", c.value);
@@ -163,7 +165,7 @@ fn other_bounds(r: &Reproduction, out: &mut Vec<TargetCheck>) {
     for c in preview
         .conditions
         .iter()
-        .filter(|c| c.controller == Controller::Preview && c.frequency_hz.is_some_and(|f| (f - 5.0).abs() < 1e-9))
+        .filter(|c| c.controller == Controller::Preview && c.frequency_hz.is_some_and(|f| same(f, 5.0)))
     {
         out.push(TargetCheck::new(
             "bound",
@@ -203,11 +205,7 @@ fn law_trends(r: &Reproduction, out: &mut Vec<TargetCheck>) {
             let (Some(cart), Some(joint)) = (key(Controller::ThesisCartesian), key(Controller::ThesisJoint)) else {
                 continue;
             };
-            let Some(c) =
-                summary.comparisons.iter().find(|c| (c.a == cart && c.b == joint) || (c.a == joint && c.b == cart))
-            else {
-                continue;
-            };
+            let Some(c) = comparison_p(&summary.comparisons, &cart, &joint) else { continue };
             let (measured, met) = one_way(c, &cart, ("Cartesian", "joint"));
             out.push(TargetCheck::new(
                 "trend",
@@ -264,7 +262,6 @@ fn key_value(key: &str) -> Option<f64> {
 fn stiffness_trends(sweep: &SweepResult, label: &str, out: &mut Vec<TargetCheck>) {
     for (parameter, thesis) in [("kLST", &THESIS_KLST_P), ("kMT", &THESIS_KMT_P)] {
         for &(a, b, thesis_p) in thesis.iter().filter(|(_, _, p)| *p < ALPHA) {
-            let same = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(y.abs());
             let Some(c) = sweep.comparisons.iter().find(|c| {
                 c.a.contains(&format!("/{parameter}="))
                     && matches!((key_value(&c.a), key_value(&c.b)), (Some(x), Some(y))
