@@ -5,7 +5,7 @@ use crate::error::CliError;
 use control::experiment::ExperimentError;
 use control::report::{
     DEFAULT_RUNS, DEFAULT_SEGMENT_S, ReportError, ReproduceOptions, THESIS_FILES_DEFAULT_DIR, THESIS_SPONGE_FILES,
-    reproduce, write_report,
+    reproduce, tally, target_checks, write_report,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -20,7 +20,8 @@ probesim reproduce --thesis-files ~/ambf/BODIES_EXPERIMENTS   # Test 3.2 also on
 Runs approach, joint, cartesian, sinusoid, stiffness-sweep and mesh-sweep and writes\n\
 DIR/report.md, DIR/summary.json, DIR/figures/*.png and every run's rows as\n\
 DIR/runs/<part>/<body>/<controller>/run-<k>.csv (sweeps: DIR/runs/<sweep>/<condition>/);\n\
-prints the report's path.\n\
+prints the report's path on stdout, and on stderr how many of the report's targets\n\
+were met and which were missed.\n\
 Use a release build.")]
 pub struct ReproduceArgs {
     /// Output directory.
@@ -114,6 +115,12 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn std::io::Write) -> Result<(), Cli
     let reproduction = reproduce(&options, &tick).map_err(cli_error)?;
     bar.finish_and_clear();
     let files = write_report(&args.out, &reproduction).map_err(cli_error)?;
+    let checks = target_checks(&reproduction);
+    let (met, missed, undecided) = tally(&checks);
+    eprintln!("probesim: targets {met} met, {missed} missed, {undecided} undecided (the report's first table)");
+    for c in checks.iter().filter(|c| c.met == Some(false)) {
+        eprintln!("  missed: {}: {}", c.target, c.measured);
+    }
     writeln!(out, "{}", files.report.display())?;
     Ok(())
 }

@@ -20,7 +20,7 @@ mod thesis;
 pub use markdown::render_markdown;
 pub use plots::{FONT_FAMILY, box_plot, time_series_plot};
 pub use run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING, ReproduceOptions, Reproduction, reproduce};
-pub use targets::{TargetCheck, target_checks};
+pub use targets::{TargetCheck, tally, target_checks};
 pub use thesis::{THESIS_KLST, THESIS_KMT, THESIS_SLIDING, ThesisSliding};
 
 /// Where `probesim reproduce` looks for the thesis's sponge files (`sponge_default.yaml`,

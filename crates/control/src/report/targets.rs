@@ -340,20 +340,25 @@ fn safety_and_time(r: &Reproduction, out: &mut Vec<TargetCheck>) {
     ));
 }
 
+/// How many of `checks` are met, missed and undecided.
+pub fn tally(checks: &[TargetCheck]) -> (usize, usize, usize) {
+    let met = checks.iter().filter(|c| c.met == Some(true)).count();
+    let missed = checks.iter().filter(|c| c.met == Some(false)).count();
+    (met, missed, checks.len() - met - missed)
+}
+
 /// The targets as a markdown section.
 pub(crate) fn targets_section(checks: &[TargetCheck]) -> String {
     use std::fmt::Write;
-    let met = checks.iter().filter(|c| c.met == Some(true)).count();
-    let missed = checks.iter().filter(|c| c.met == Some(false)).count();
+    let (met, missed, undecided) = tally(checks);
     let mut s = String::from("## Targets\n\n");
     let _ = writeln!(
         s,
         "Each target of this reproduction (the thesis's numbers and trends, and the bounds set on ours), \
-         checked against this run: {met} met, {missed} missed, {} not decidable here (not run, or too few \
-         pairs). Trends are paired two-sided Wilcoxon tests at p < {ALPHA} in the predicted direction \
-         (the frequency trend: Page's L test, one-sided); the sections below give the numbers and the \
-         reasons for each miss.\n",
-        checks.len() - met - missed
+         checked against this run: {met} met, {missed} missed, {undecided} not decidable here (not run, or \
+         too few pairs). Trends are paired two-sided Wilcoxon tests at p < {ALPHA} in the predicted \
+         direction (the frequency trend: Page's L test, one-sided); the sections below give the numbers \
+         and the reasons for each miss.\n"
     );
     let _ = writeln!(s, "| | target | ours | verdict |");
     let _ = writeln!(s, "|---|---|---|---|");
