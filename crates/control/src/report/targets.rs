@@ -43,9 +43,10 @@ impl TargetCheck {
 /// Every target, in the report's order.
 pub fn target_checks(r: &Reproduction) -> Vec<TargetCheck> {
     let mut out = Vec::new();
-    ideal_sensor_bounds(r, &mut out);
+    let sliding = [(r.sliding_summary(), ""), (r.thesis_sponge_sliding_summary(), " (thesis model)")];
+    ideal_sensor_bounds(r, &sliding, &mut out);
     other_bounds(r, &mut out);
-    law_trends(r, &mut out);
+    law_trends(&sliding, &mut out);
     frequency_trend(r, &mut out);
     for (sweep, label) in stiffness_sweeps(r) {
         stiffness_trends(sweep, label, &mut out);
@@ -96,7 +97,11 @@ fn condition(summary: &Summary, body: Body, controller: Controller, frequency: O
 }
 
 /// "≤ half the thesis's" for every sliding condition and the sinusoid, ideal sensor.
-fn ideal_sensor_bounds(r: &Reproduction, out: &mut Vec<TargetCheck>) {
+/// `sliding`: the lattice bodies' and the thesis-model sponge's sliding summaries, with the
+/// suffix that names the latter.
+type SlidingSummaries = [(Summary, &'static str); 2];
+
+fn ideal_sensor_bounds(r: &Reproduction, sliding: &SlidingSummaries, out: &mut Vec<TargetCheck>) {
     let bound = |label: String, source: &str, thesis: f64, ours: Option<f64>, out: &mut Vec<TargetCheck>| {
         let half = thesis / 2.0;
         out.push(TargetCheck::new(
@@ -106,7 +111,7 @@ fn ideal_sensor_bounds(r: &Reproduction, out: &mut Vec<TargetCheck>) {
             ours.map(|v| v <= half),
         ));
     };
-    for (summary, suffix) in [(r.sliding_summary(), ""), (r.thesis_sponge_sliding_summary(), " (thesis model)")] {
+    for (summary, suffix) in sliding {
         for t in &THESIS_SLIDING {
             let Some(body) = Body::parse(t.body) else { continue };
             if summary.conditions.iter().all(|c| c.body != body) {
@@ -116,7 +121,7 @@ fn ideal_sensor_bounds(r: &Reproduction, out: &mut Vec<TargetCheck>) {
                 (Controller::ThesisCartesian, "Cartesian", t.cartesian_n),
                 (Controller::ThesisJoint, "joint", t.joint_n),
             ] {
-                let ours = condition(&summary, body, controller, None);
+                let ours = condition(summary, body, controller, None);
                 bound(format!("{law} sliding on the {}{suffix}", t.body), "the thesis's", thesis, ours, out);
             }
         }
@@ -186,7 +191,9 @@ fn one_way(c: &Comparison, better: &str, names: (&str, &str)) -> (String, Option
     let Some(p) = c.p_value else {
         return (format!("no p value ({})", c.note.as_deref().unwrap_or("no comparison")), None);
     };
-    let better_lower = c.median_difference_ns.map(|d| if c.a == better { d < 0.0 } else { d > 0.0 });
+    // A zero median difference points neither way.
+    let better_lower =
+        c.median_difference_ns.filter(|d| *d != 0.0).map(|d| if c.a == better { d < 0.0 } else { d > 0.0 });
     let direction = match better_lower {
         Some(true) => format!("{} lower", names.0),
         Some(false) => format!("{} lower", names.1),
@@ -196,8 +203,8 @@ fn one_way(c: &Comparison, better: &str, names: (&str, &str)) -> (String, Option
 }
 
 /// Cartesian beats joint-space, per body.
-fn law_trends(r: &Reproduction, out: &mut Vec<TargetCheck>) {
-    for (summary, suffix) in [(r.sliding_summary(), ""), (r.thesis_sponge_sliding_summary(), " (thesis model)")] {
+fn law_trends(sliding: &SlidingSummaries, out: &mut Vec<TargetCheck>) {
+    for (summary, suffix) in sliding {
         for body in Body::ALL {
             let key = |c: Controller| {
                 summary.conditions.iter().find(|x| x.body == body && x.controller == c).map(|x| x.condition.clone())
@@ -400,6 +407,8 @@ mod tests {
         assert_eq!((text.as_str(), met), ("p = 0.0020, 10 pairs, B lower", Some(false)));
         assert_eq!(one_way(&comparison("a", "b", 0.3, Some(0.002)), "b", names).1, Some(true));
         assert_eq!(one_way(&comparison("a", "b", -0.3, Some(0.3)), "a", names).1, Some(false), "not significant");
+        let (text, met) = one_way(&comparison("a", "b", 0.0, Some(0.5)), "a", names);
+        assert_eq!((text.as_str(), met), ("p = 0.5000, 10 pairs, no median difference", Some(false)));
         let (text, met) = one_way(&comparison("a", "b", -0.3, None), "a", names);
         assert_eq!(met, None, "no p value: undecidable, not missed");
         assert!(text.contains("too few pairs"), "{text}");
