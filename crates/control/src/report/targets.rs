@@ -6,7 +6,7 @@ use super::Reproduction;
 use super::markdown::{comparison_p, same};
 use super::run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S};
 use super::thesis::{THESIS_KLST, THESIS_KLST_P, THESIS_KMT, THESIS_KMT_P, THESIS_SLIDING};
-use crate::experiment::{Body, Comparison, Controller, Summary, SweepResult};
+use crate::experiment::{Body, Comparison, Controller, Run, Summary, SweepResult};
 use crate::page_trend::page_trend_test;
 use serde::Serialize;
 
@@ -318,14 +318,28 @@ fn mesh_trends(sweep: &SweepResult, label: &str, out: &mut Vec<TargetCheck>) {
 fn safety_and_time(r: &Reproduction, out: &mut Vec<TargetCheck>) {
     let runs = r.all_runs();
     let limit = r.options.control.force_limit;
-    let over = runs.iter().filter(|x| x.safety.force_limit_exceeded).count();
-    let largest = runs.iter().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
-    out.push(TargetCheck::new(
-        "safety",
-        format!("no run puts more than {limit} N on a body"),
-        format!("{over} of {} runs over it; largest {largest:.2} N", runs.len()),
-        Some(over == 0),
-    ));
+    // The runs on the thesis's own sponge files apart from the built-in bodies': a miss on one
+    // part should not hide how the other fares.
+    let file_experiments: Vec<&str> = [r.thesis_file_stiffness.as_ref(), r.thesis_files_mesh.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|s| s.experiment)
+        .collect();
+    let (on_files, built_in): (Vec<&Run>, Vec<&Run>) =
+        runs.iter().partition(|x| file_experiments.contains(&x.experiment));
+    for (part, label) in [(built_in, "the built-in bodies"), (on_files, "the thesis's sponge files")] {
+        if part.is_empty() {
+            continue;
+        }
+        let over = part.iter().filter(|x| x.safety.force_limit_exceeded).count();
+        let largest = part.iter().map(|x| x.safety.max_contact_force_n).fold(0.0, f64::max);
+        out.push(TargetCheck::new(
+            "safety",
+            format!("no run on {label} puts more than {limit} N on the body"),
+            format!("{over} of {} runs over it; largest {largest:.2} N", part.len()),
+            Some(over == 0),
+        ));
+    }
     let through = runs.iter().filter(|x| x.safety.penetrated).count();
     out.push(TargetCheck::new(
         "safety",
