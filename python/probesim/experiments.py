@@ -45,7 +45,8 @@ def run(
     """Runs experiment ``name`` (GIL released while it runs) and returns its summary and runs.
 
     ``body``: "cylinder", "sponge", "cloth" or None for all three; ``controller``: "thesis" or
-    "adaptive"; ``runs``: per condition (default 10 for joint/cartesian, else 1). ``options``:
+    "adaptive" (the sweeps run it in every condition, "thesis" being the thesis's Cartesian
+    law); ``runs``: per condition (default 10 for joint/cartesian, else 1). ``options``:
     ``segment_s`` (6.0), ``rate_hz`` (100.0), ``noise_std`` (0.0 N), ``latency_steps`` (0),
     ``insertion_stiffness`` (200.0 N/m), ``kp`` and ``ki`` (m/N per tick; None keeps each
     body's Table G.1 gains, e.g. the sponge's 1.5e-3 / 0.4e-3), ``filter_window`` (10 ticks),

@@ -162,19 +162,24 @@ pub fn run_experiment<'py>(
         let outcome = py.detach(move || -> Result<Outcome, ExperimentError> {
             let sliding = SlidingOptions { control: control.clone(), runs, seed, segment_s, ..Default::default() };
             let none = || {};
+            // A sweep runs one law in every condition: the family's Cartesian-structure law.
+            let law = controllers.first().copied().unwrap_or(Controller::ThesisCartesian);
             match name_owned.as_str() {
                 "stiffness-sweep" | "mesh-sweep" => {
                     let sweep = if name_owned == "stiffness-sweep" {
-                        let mut options = StiffnessSweepOptions { sliding, ..Default::default() };
+                        let mut options = StiffnessSweepOptions { sliding, controller: law, ..Default::default() };
                         match sponges.first() {
                             Some(sponge) => options.sponge = sponge.clone(),
                             None => options.sponge.rigid_contact = contact.unwrap_or(RigidContact::Nodes),
                         }
                         experiment::stiffness_sweep(&options, &none)?
                     } else if !sponges.is_empty() {
-                        experiment::sponge_file_sweep(&sliding, &sponges, &none)?
+                        experiment::sponge_file_sweep(&sliding, &sponges, law, &none)?
                     } else {
-                        experiment::mesh_sweep(&MeshSweepOptions { sliding, ..Default::default() }, &none)?
+                        experiment::mesh_sweep(
+                            &MeshSweepOptions { sliding, controller: law, ..Default::default() },
+                            &none,
+                        )?
                     };
                     let all: Vec<Run> = sweep.conditions.iter().flat_map(|c| c.runs.iter().cloned()).collect();
                     Ok(Outcome::Sweep { summary: json(&sweep)?, runs_json: json(&all)?, runs: all })

@@ -139,3 +139,20 @@ def test_bad_sponge_files_raise_before_running(tmp_path: Path) -> None:
         experiments.run("mesh-sweep", runs=1, sponge_file=[SPONGE])
     with pytest.raises(probesim.InvalidArgument, match="sponge_contact"):
         experiments.run("joint", body="sponge", runs=1, sponge_file=SPONGE, sponge_contact="glue")
+
+
+def test_sweep_runs_the_given_law_in_every_condition(tmp_path: Path) -> None:
+    files = []
+    for nodes in (5, 6):
+        path = tmp_path / f"lattice_{nodes}.yaml"
+        path.write_text(
+            "soft bodies: [BODY sponge]\nBODY sponge:\n  name: sponge\n  mass: 0.4\n  lattice:\n"
+            "    size: {x: 0.2, y: 0.2, z: 0.04}\n"
+            f"    nodes: {{x: {nodes}, y: {nodes}, z: 3}}\n"
+            "  config: {kLST: 0.7, kMT: 0.0001}\n"
+        )
+        files.append(path)
+    result = experiments.run("mesh-sweep", controller="adaptive", runs=1, segment_s=0.5, sponge_file=files)
+    assert result["summary"]["controller"] == "adaptive"
+    assert len(result["runs"]) == 2
+    assert all(r["controller"] == "adaptive" for r in result["runs"])

@@ -92,3 +92,43 @@ fn reproduce_thesis_files_without_the_sponge_files_is_a_usage_error_before_any_r
         &[&missing, "sponge_moreV.yaml"],
     );
 }
+
+/// `--controller` picks the law of every condition of a sweep: a mesh sweep of two small ADF
+/// lattices with the adaptive law writes that law into `summary.json`, for the sweep and for
+/// every run.
+#[test]
+fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-sweep-controller");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).expect("temporary folder");
+    let lattice = |nodes: usize| {
+        let path = tmp.join(format!("lattice_{nodes}.yaml"));
+        let text = format!(
+            "soft bodies: [BODY sponge]\nBODY sponge:\n  name: sponge\n  mass: 0.4\n  lattice:\n    \
+             size: {{x: 0.2, y: 0.2, z: 0.04}}\n    nodes: {{x: {nodes}, y: {nodes}, z: 3}}\n  \
+             config: {{kLST: 0.7, kMT: 0.0001}}\n"
+        );
+        std::fs::write(&path, text).expect("lattice file");
+        path.display().to_string()
+    };
+    let (a, b) = (lattice(5), lattice(6));
+    let out_dir = tmp.join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .args(["experiment", "mesh-sweep", "--controller", "adaptive", "--runs", "1", "--segment-s", "0.5"])
+        .args(["--sponge-file", &a, "--sponge-file", &b, "--out"])
+        .arg(&out_dir)
+        .output()
+        .expect("the probesim binary runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let path = out_dir.join("mesh-sweep/summary.json");
+    let text = std::fs::read_to_string(&path).expect("summary.json written");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("summary.json parses");
+    assert_eq!(json["controller"], "adaptive");
+    let conditions = json["conditions"].as_array().expect("conditions");
+    assert_eq!(conditions.len(), 2);
+    for c in conditions {
+        let runs = c["runs"].as_array().expect("runs");
+        assert_eq!(runs.len(), 1);
+        assert!(runs.iter().all(|r| r["controller"] == "adaptive"), "{}", c["runs"]);
+    }
+}

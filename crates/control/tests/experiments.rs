@@ -210,3 +210,30 @@ fn pi_gain_override_reaches_the_law_and_the_run_record() {
     let after = |run: &Run| run.rows.iter().filter(|r| r.t > start + 0.05).map(|r| r.q3).collect::<Vec<_>>();
     assert_ne!(after(&table), after(&tuned), "a doubled kp left the insertion commands unchanged");
 }
+
+/// A sweep runs the law it is given in every condition, so a law beyond the thesis can be put
+/// through Test 3: on the same seeded path of the 5 × 5 × 3 lattice, the adaptive law's runs
+/// and result name it, and its force after the approach is not the thesis law's.
+#[test]
+fn sweep_runs_the_law_it_is_given_in_every_condition() {
+    let sliding = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+    let sweep = |controller| {
+        let options = MeshSweepOptions { sliding: sliding.clone(), counts: vec![[5, 5, 3]], controller };
+        mesh_sweep(&options, &|| {}).expect("the sweep runs")
+    };
+    let (thesis, adaptive) = (sweep(Controller::ThesisCartesian), sweep(Controller::Adaptive));
+    assert_eq!(MeshSweepOptions::default().controller, Controller::ThesisCartesian);
+    assert_eq!((thesis.controller, adaptive.controller), (Controller::ThesisCartesian, Controller::Adaptive));
+    let run = |s: &SweepResult| s.conditions[0].runs[0].clone();
+    let (t, a) = (run(&thesis), run(&adaptive));
+    assert_eq!((t.controller, a.controller), (Controller::ThesisCartesian, Controller::Adaptive));
+    assert_eq!(t.seed, a.seed, "both laws follow the same path");
+    let after = |r: &Run| -> Vec<u64> {
+        let start = r.approach_reached_s.expect("the approach reached 2 N");
+        r.rows.iter().filter(|x| x.t > start).map(|x| x.f_read.to_bits()).collect()
+    };
+    assert!(!after(&t).is_empty());
+    assert_ne!(after(&t), after(&a), "the adaptive law's force is the thesis law's");
+    let json = serde_json::to_value(&adaptive).expect("the result serializes");
+    assert_eq!(json["controller"], "adaptive");
+}

@@ -196,6 +196,7 @@ fn stiffness_trend_is_measured() {
         // The lattice sponge this test was written for; the thesis-like hollow one cannot carry
         // the probe at kLST 0.008 (tests/safety.rs).
         sponge: control::experiment::SpongeSpec::default(),
+        ..StiffnessSweepOptions::default()
     };
     let r = control::experiment::stiffness_sweep(&options, &|| {}).expect("sweep runs");
     for c in &r.conditions {

@@ -78,8 +78,13 @@ fn sweep_conditions_never_exceed_6n_nor_penetrate() {
     let stiffness = StiffnessSweepOptions { sliding: sliding.clone(), ..StiffnessSweepOptions::default() };
     let surface = SurfaceMeshSweepOptions { sliding: sliding.clone(), ..SurfaceMeshSweepOptions::default() };
     let lattice = MeshSweepOptions { sliding: sliding.clone(), ..MeshSweepOptions::default() };
-    let soft_lattice =
-        StiffnessSweepOptions { sliding, k_lst: vec![0.008, 0.08], k_mt: vec![], sponge: SpongeSpec::default() };
+    let soft_lattice = StiffnessSweepOptions {
+        sliding,
+        k_lst: vec![0.008, 0.08],
+        k_mt: vec![],
+        sponge: SpongeSpec::default(),
+        ..Default::default()
+    };
     let mut conditions = stiffness_sweep(&stiffness, &|| {}).unwrap().conditions;
     conditions.extend(surface_mesh_sweep(&surface, &|| {}).unwrap().conditions);
     conditions.extend(mesh_sweep(&lattice, &|| {}).unwrap().conditions);

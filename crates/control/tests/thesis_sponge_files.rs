@@ -4,7 +4,7 @@
 //! repository) and met, as their `flags: 18` ask, by Bullet's cluster contact.
 
 use control::experiment::{
-    PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, StiffnessSweepOptions, is_completed, share_above,
+    Controller, PATH_CENTRE, SlidingOptions, SpongeShape, SpongeSpec, StiffnessSweepOptions, is_completed, share_above,
     sponge_file_sweep, stiffness_sweep,
 };
 use sim_core::math::Vector;
@@ -62,7 +62,7 @@ fn thesis_refined_sponge_file_gives_the_smoother_force_and_the_smaller_error() {
         .map(|f| SpongeSpec::from_adf(&[thesis_sponge(f)]).expect("thesis sponge file loads"))
         .collect();
     let options = SlidingOptions { runs: 6, ..SlidingOptions::default() };
-    let sweep = sponge_file_sweep(&options, &sponges, &|| {}).expect("the sweep runs");
+    let sweep = sponge_file_sweep(&options, &sponges, Controller::ThesisCartesian, &|| {}).expect("the sweep runs");
     for c in &sweep.conditions {
         let s = &c.summary;
         println!(

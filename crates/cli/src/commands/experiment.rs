@@ -23,11 +23,12 @@ pub enum ExperimentName {
     /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz.
     Sinusoid,
     /// Test 3.1: Cartesian sliding on the thesis-like hollow sponge with kLST 0.008/0.08/0.8
-    /// and kMT 0.0005/0.005/0.05 (--body and --controller are ignored).
+    /// and kMT 0.0005/0.005/0.05 (--body is ignored; --controller picks every condition's law:
+    /// thesis = the thesis's Cartesian law).
     StiffnessSweep,
     /// Test 3.2: Cartesian sliding on the thesis-like sponge meshed 9x9x5 and 17x17x9, then on
-    /// 5x5x3 and 9x9x5 sponge lattices, or on each --sponge-file given (--body and --controller
-    /// are ignored).
+    /// 5x5x3 and 9x9x5 sponge lattices, or on each --sponge-file given (--body is ignored;
+    /// --controller as for stiffness-sweep).
     MeshSweep,
 }
 
@@ -95,6 +96,7 @@ probesim experiment joint --body sponge --runs 3 --segment-s 2\n  \
 probesim experiment sinusoid --body cloth --controller adaptive\n  \
 probesim experiment cartesian --body sponge --kp 2e-3 --ki 0.2e-3   # tune the PI against Table G.1's\n  \
 probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n  \
+probesim experiment stiffness-sweep --runs 10 --controller adaptive   # Test 3.1 with the adaptive law\n  \
 probesim experiment cartesian --body sponge --sponge-file my_sponge.yaml   # slide on your own ADF sponge\n  \
 probesim experiment mesh-sweep --sponge-file sponge_default.yaml --sponge-file sponge_moreV.yaml   # compare sponges\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
@@ -200,6 +202,15 @@ fn controllers(name: ExperimentName, arg: ControllerArg) -> Vec<Controller> {
     }
 }
 
+/// The one law of every condition of a sweep: Test 3 ran the thesis's Cartesian law.
+fn sweep_law(arg: ControllerArg) -> Controller {
+    match arg {
+        ControllerArg::Thesis => Controller::ThesisCartesian,
+        ControllerArg::Adaptive => Controller::Adaptive,
+        ControllerArg::Preview => Controller::Preview,
+    }
+}
+
 /// Bad options and unreadable sponge files are usage errors (exit 2); the rest are failures.
 fn usage(e: experiment::ExperimentError) -> CliError {
     match e {
@@ -244,7 +255,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if let (false, Some(sponge)) = (sweep, sponges.first()) {
         control.sponge = sponge.clone();
     }
-    let controllers = if sweep { vec![Controller::ThesisCartesian] } else { controllers(args.name, args.controller) };
+    let controllers = if sweep { vec![sweep_law(args.controller)] } else { controllers(args.name, args.controller) };
     let first_frequency = SinusoidOptions::default().frequencies_hz.first().copied();
     let recording = match &args.record {
         Some(path) => {
@@ -353,9 +364,10 @@ fn run_sweep(
     out: &mut dyn std::io::Write,
 ) -> Result<(), CliError> {
     let runs = sliding.runs;
+    let controller = sweep_law(args.controller);
     let contact = args.sponge_contact.map_or(RigidContact::Nodes, SpongeContactArg::contact);
     let results: Vec<SweepResult> = if args.name == ExperimentName::StiffnessSweep {
-        let mut options = StiffnessSweepOptions { sliding, ..Default::default() };
+        let mut options = StiffnessSweepOptions { sliding, controller, ..Default::default() };
         match sponges.first() {
             Some(sponge) => options.sponge = sponge.clone(),
             None => options.sponge.rigid_contact = contact,
@@ -366,13 +378,17 @@ fn run_sweep(
         vec![result.map_err(usage)?]
     } else if !sponges.is_empty() {
         let bar = progress_bar(sponges.len() * runs, args.name.name());
-        let result = experiment::sponge_file_sweep(&sliding, sponges, &|| bar.inc(1));
+        let result = experiment::sponge_file_sweep(&sliding, sponges, controller, &|| bar.inc(1));
         bar.finish_and_clear();
         vec![result.map_err(usage)?]
     } else {
-        let surface =
-            SurfaceMeshSweepOptions { sliding: sliding.clone(), rigid_contact: contact, ..Default::default() };
-        let lattice = MeshSweepOptions { sliding, ..Default::default() };
+        let surface = SurfaceMeshSweepOptions {
+            sliding: sliding.clone(),
+            rigid_contact: contact,
+            controller,
+            ..Default::default()
+        };
+        let lattice = MeshSweepOptions { sliding, controller, ..Default::default() };
         let bar = progress_bar(
             (surface.counts.len() + surface.k_mt_variants.len() + lattice.counts.len()) * runs,
             args.name.name(),

@@ -35,6 +35,8 @@ pub struct StiffnessSweepOptions {
     /// The sponge whose material is varied. Default the thesis-like coarse surface
     /// ([`THESIS_COARSE`]), as `sponge_default.yaml`.
     pub sponge: SpongeSpec,
+    /// The law every condition runs. Default the thesis's Cartesian law, as Test 3 ran.
+    pub controller: Controller,
 }
 
 /// Surface grid of the coarse thesis-like sponge: `Cheese.STL`'s 9 × 9 top nodes (15.35 cm
@@ -54,6 +56,7 @@ impl Default for StiffnessSweepOptions {
             k_lst: vec![0.008, 0.08, 0.8],
             k_mt: vec![0.0005, 0.005, 0.05],
             sponge: SpongeSpec::thesis_surface(THESIS_COARSE),
+            controller: Controller::ThesisCartesian,
         }
     }
 }
@@ -67,11 +70,17 @@ pub struct MeshSweepOptions {
     /// Default 5×5×3 and 9×9×5 (the default sponge); finer lattices let the ball slip between
     /// nodes in the current solver.
     pub counts: Vec<[usize; 3]>,
+    /// The law every condition runs. Default the thesis's Cartesian law, as Test 3 ran.
+    pub controller: Controller,
 }
 
 impl Default for MeshSweepOptions {
     fn default() -> Self {
-        Self { sliding: SlidingOptions::default(), counts: vec![[5, 5, 3], [9, 9, 5]] }
+        Self {
+            sliding: SlidingOptions::default(),
+            counts: vec![[5, 5, 3], [9, 9, 5]],
+            controller: Controller::ThesisCartesian,
+        }
     }
 }
 
@@ -91,6 +100,8 @@ pub struct SurfaceMeshSweepOptions {
     /// [`SpongeSpec::thesis_surface`]; [`RigidContact::Clusters`] is the thesis files' Bullet
     /// cluster contact (`flags: 18`, `clusters: 0`).
     pub rigid_contact: RigidContact,
+    /// The law every condition runs. Default the thesis's Cartesian law, as Test 3 ran.
+    pub controller: Controller,
 }
 
 impl Default for SurfaceMeshSweepOptions {
@@ -100,6 +111,7 @@ impl Default for SurfaceMeshSweepOptions {
             counts: vec![THESIS_COARSE, THESIS_REFINED],
             k_mt_variants: vec![(THESIS_REFINED, THESIS_MOREV_K_MT)],
             rigid_contact: RigidContact::Nodes,
+            controller: Controller::ThesisCartesian,
         }
     }
 }
@@ -142,6 +154,8 @@ pub struct SweepResult {
     /// "stiffness-sweep", "cluster-stiffness-sweep", "file-stiffness-sweep", "mesh-sweep",
     /// "surface-mesh-sweep" or "file-mesh-sweep".
     pub experiment: &'static str,
+    /// The law every condition ran.
+    pub controller: Controller,
     /// Conditions, in sweep order.
     pub conditions: Vec<SweepCondition>,
     /// Wilcoxon signed-rank tests on the error integrals of every pair of conditions that
@@ -180,8 +194,9 @@ fn check_unit(field: &'static str, values: &[f64]) -> Result<(), ExperimentError
     Ok(())
 }
 
-/// Test 3.1: Cartesian sliding at 2 N on `options.sponge` for each kLST (at its kMT) and each
-/// kMT (at its kLST), `sliding.runs` paired runs each. Either list may be empty, not both.
+/// Test 3.1: sliding at 2 N under `options.controller` (default the thesis's Cartesian law) on
+/// `options.sponge` for each kLST (at its kMT) and each kMT (at its kLST), `sliding.runs`
+/// paired runs each. Either list may be empty, not both.
 /// Named per [`stiffness_sweep_name`], or "file-stiffness-sweep" for a sponge from a file.
 pub fn stiffness_sweep(
     options: &StiffnessSweepOptions,
@@ -210,7 +225,7 @@ pub fn stiffness_sweep(
         SpongeShape::Adf(_) => "file-stiffness-sweep",
         _ => stiffness_sweep_name(options.sponge.rigid_contact),
     };
-    run_sweep(name, &options.sliding, specs, progress)
+    run_sweep(name, &options.sliding, options.controller, specs, progress)
 }
 
 /// The experiment name (and figure, CSV folder prefix) of a stiffness sweep with `contact`:
@@ -223,8 +238,8 @@ pub fn stiffness_sweep_name(contact: RigidContact) -> &'static str {
     }
 }
 
-/// Test 3.2: Cartesian sliding at 2 N on sponges of the same size and material with each
-/// lattice resolution, `sliding.runs` paired runs each.
+/// Test 3.2: sliding at 2 N under `options.controller` on sponges of the same size and
+/// material with each lattice resolution, `sliding.runs` paired runs each.
 pub fn mesh_sweep(options: &MeshSweepOptions, progress: &(dyn Fn() + Sync)) -> Result<SweepResult, ExperimentError> {
     if options.counts.is_empty() || options.counts.iter().flatten().any(|&n| !(2..=64).contains(&n)) {
         return Err(ExperimentError::invalid("counts", "need at least one lattice, each count in 2..=64"));
@@ -237,11 +252,12 @@ pub fn mesh_sweep(options: &MeshSweepOptions, progress: &(dyn Fn() + Sync)) -> R
             ("lattice", format!("{}x{}x{}", counts[0], counts[1], counts[2]), spec)
         })
         .collect();
-    run_sweep("mesh-sweep", &options.sliding, specs, progress)
+    run_sweep("mesh-sweep", &options.sliding, options.controller, specs, progress)
 }
 
-/// Test 3.2 as the thesis ran it: Cartesian sliding at 2 N on the thesis-like hollow sponge
-/// meshed coarse and refined (same size, mass and material), `sliding.runs` paired runs each.
+/// Test 3.2 as the thesis ran it: sliding at 2 N under `options.controller` on the thesis-like
+/// hollow sponge meshed coarse and refined (same size, mass and material), `sliding.runs`
+/// paired runs each.
 pub fn surface_mesh_sweep(
     options: &SurfaceMeshSweepOptions,
     progress: &(dyn Fn() + Sync),
@@ -259,17 +275,18 @@ pub fn surface_mesh_sweep(
         s.material.k_mt = k_mt;
         specs.push(("surface", surface_name(counts, Some(k_mt)), s));
     }
-    run_sweep("surface-mesh-sweep", &options.sliding, specs, progress)
+    run_sweep("surface-mesh-sweep", &options.sliding, options.controller, specs, progress)
 }
 
 /// Test 3.2 on sponges read from ADF files ([`SpongeSpec::from_adf`]), e.g. the thesis's own
-/// `sponge_default.yaml` (`Cheese.STL`) and `sponge_moreV.yaml` (`Cheese.3DS`): Cartesian
-/// sliding at 2 N on each, `sliding.runs` paired runs each, every pair compared on the error
-/// integral and on the force roughness. Each condition is named after its first file's stem
+/// `sponge_default.yaml` (`Cheese.STL`) and `sponge_moreV.yaml` (`Cheese.3DS`): sliding at
+/// 2 N under `controller` on each, `sliding.runs` paired runs each, every pair compared on the
+/// error integral and on the force roughness. Each condition is named after its first file's stem
 /// (`file=sponge_default`; a repeated stem gets `-2`, `-3`, ...).
 pub fn sponge_file_sweep(
     sliding: &SlidingOptions,
     sponges: &[SpongeSpec],
+    controller: Controller,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ExperimentError> {
     if sponges.len() < 2 {
@@ -288,7 +305,7 @@ pub fn sponge_file_sweep(
         let name = (1..).map(|k| if k == 1 { stem.clone() } else { format!("{stem}-{k}") }).find(|n| !taken(n));
         specs.push(("file", name.unwrap_or(stem), sponge.clone()));
     }
-    run_sweep("file-mesh-sweep", sliding, specs, progress)
+    run_sweep("file-mesh-sweep", sliding, controller, specs, progress)
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
@@ -298,6 +315,7 @@ fn mean(values: &[f64]) -> Option<f64> {
 fn run_sweep(
     experiment: &'static str,
     sliding_options: &SlidingOptions,
+    controller: Controller,
     specs: Vec<(&'static str, String, SpongeSpec)>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ExperimentError> {
@@ -305,7 +323,7 @@ fn run_sweep(
     for (parameter, value, sponge) in specs {
         let mut options = sliding_options.clone();
         options.control.sponge = sponge;
-        let mut runs = sliding(&[Body::Sponge], &[Controller::ThesisCartesian], &options, progress)?;
+        let mut runs = sliding(&[Body::Sponge], &[controller], &options, progress)?;
         let name = format!("{experiment}/{parameter}={value}");
         for r in &mut runs {
             r.experiment = experiment;
@@ -340,7 +358,7 @@ fn run_sweep(
             roughness_comparisons.push(compare_series(ka, kb, roughness(a), roughness(b), "filtered"));
         }
     }
-    Ok(SweepResult { experiment, conditions, comparisons, roughness_comparisons })
+    Ok(SweepResult { experiment, controller, conditions, comparisons, roughness_comparisons })
 }
 
 fn errors(c: &SweepCondition) -> Series<'_> {

@@ -309,10 +309,15 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         }
         _ => None,
     };
-    let mesh_options = MeshSweepOptions { sliding: sliding_options.clone(), counts: options.mesh_counts.clone() };
+    let mesh_options = MeshSweepOptions {
+        sliding: sliding_options.clone(),
+        counts: options.mesh_counts.clone(),
+        ..Default::default()
+    };
     let mesh = if options.mesh_counts.is_empty() {
         SweepResult {
             experiment: "mesh-sweep",
+            controller: mesh_options.controller,
             conditions: Vec::new(),
             comparisons: Vec::new(),
             roughness_comparisons: Vec::new(),
@@ -330,7 +335,7 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let thesis_files_mesh = if thesis_sponges.is_empty() {
         None
     } else {
-        Some(experiment::sponge_file_sweep(&sliding_options, &thesis_sponges, progress)?)
+        Some(experiment::sponge_file_sweep(&sliding_options, &thesis_sponges, Controller::ThesisCartesian, progress)?)
     };
     let extra = SlidingOptions { runs: options.extra_runs, ..sliding_options.clone() };
     let preview_sliding = experiment::sliding(&Body::ALL, &[Controller::Preview], &extra, progress)?;
