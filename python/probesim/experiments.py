@@ -44,13 +44,15 @@ def run(
 ) -> Dict[str, Any]:
     """Runs experiment ``name`` (GIL released while it runs) and returns its summary and runs.
 
-    ``body``: "cylinder", "sponge", "cloth" or None for all three; ``controller``: "thesis" or
-    "adaptive" (the sweeps run it in every condition, "thesis" being the thesis's Cartesian
-    law); ``runs``: per condition (default 10 for joint/cartesian, else 1). ``options``:
-    ``segment_s`` (6.0), ``rate_hz`` (100.0), ``noise_std`` (0.0 N), ``latency_steps`` (0),
-    ``insertion_stiffness`` (200.0 N/m), ``kp`` and ``ki`` (m/N per tick; None keeps each
-    body's Table G.1 gains, e.g. the sponge's 1.5e-3 / 0.4e-3), ``filter_window`` (10 ticks),
-    as the CLI's ``--segment-s`` etc. Each run record's ``pi_gains`` gives the gains it used.
+    ``body``: "cylinder", "sponge", "cloth" or None for all three; ``controller``: "thesis",
+    "adaptive" or "preview", as the CLI's ``--controller`` ("cartesian" runs a law beyond the
+    thesis beside the thesis's Cartesian law, on the same paths; the sweeps run the one law in
+    every condition, "thesis" being the thesis's Cartesian law); ``runs``: per condition
+    (default 10 for joint/cartesian, else 1). ``options``: ``segment_s`` (6.0), ``rate_hz``
+    (100.0), ``noise_std`` (0.0 N), ``latency_steps`` (0), ``insertion_stiffness`` (200.0 N/m),
+    ``kp`` and ``ki`` (m/N per tick; None keeps each body's Table G.1 gains, e.g. the sponge's
+    1.5e-3 / 0.4e-3), ``filter_window`` (10 ticks), as the CLI's ``--segment-s`` etc. Each run
+    record's ``pi_gains`` gives the gains it used.
     ``sponge_file``: an ADF file (or, for "mesh-sweep", a list of two or more) whose one soft
     body replaces the built-in sponge, as ``--sponge-file``; ``sponge_contact``: "nodes",
     "clusters" or None (the file's own; node contact for the built-in sponges).

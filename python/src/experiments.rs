@@ -27,17 +27,25 @@ fn bodies(py: Python<'_>, body: Option<&str>) -> PyResult<Vec<Body>> {
 }
 
 fn controllers(py: Python<'_>, name: &str, family: &str) -> PyResult<Vec<Controller>> {
-    let adaptive = match family {
-        "thesis" => false,
-        "adaptive" => true,
-        other => return Err(invalid_argument(py, format!("controller must be 'thesis' or 'adaptive', got '{other}'"))),
+    // The law beyond the thesis first, then the thesis law it is compared with, as the CLI.
+    let beyond = match family {
+        "thesis" => None,
+        "adaptive" => Some(Controller::Adaptive),
+        "preview" => Some(Controller::Preview),
+        other => {
+            return Err(invalid_argument(
+                py,
+                format!("controller must be 'thesis', 'adaptive' or 'preview', got '{other}'"),
+            ));
+        }
     };
-    Ok(match (name, adaptive) {
+    Ok(match (name, beyond) {
         ("joint", _) => vec![Controller::ThesisJoint],
-        ("cartesian", false) => vec![Controller::ThesisCartesian, Controller::ThesisJoint],
-        ("cartesian", true) => vec![Controller::Adaptive, Controller::ThesisCartesian],
-        (_, false) => vec![Controller::ThesisCartesian],
-        (_, true) => vec![Controller::Adaptive],
+        ("cartesian", None) => vec![Controller::ThesisCartesian, Controller::ThesisJoint],
+        ("cartesian", Some(law)) => vec![law, Controller::ThesisCartesian],
+        (_, None) => vec![Controller::ThesisCartesian],
+        (_, Some(Controller::Preview)) => vec![Controller::Preview, Controller::ThesisCartesian],
+        (_, Some(law)) => vec![law],
     })
 }
 

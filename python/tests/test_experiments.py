@@ -156,3 +156,10 @@ def test_sweep_runs_the_given_law_in_every_condition(tmp_path: Path) -> None:
     assert result["summary"]["controller"] == "adaptive"
     assert len(result["runs"]) == 2
     assert all(r["controller"] == "adaptive" for r in result["runs"])
+
+
+def test_preview_law_runs_beside_the_thesis_law_as_in_the_cli() -> None:
+    result = experiments.run("cartesian", body="cylinder", controller="preview", runs=1, segment_s=0.5)
+    assert sorted(r["controller"] for r in result["runs"]) == ["preview", "thesis_cartesian"]
+    with pytest.raises(probesim.InvalidArgument, match="'thesis', 'adaptive' or 'preview'"):
+        experiments.run("cartesian", body="cylinder", controller="pid", runs=1)
