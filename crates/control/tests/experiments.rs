@@ -237,3 +237,21 @@ fn sweep_runs_the_law_it_is_given_in_every_condition() {
     let json = serde_json::to_value(&adaptive).expect("the result serializes");
     assert_eq!(json["controller"], "adaptive");
 }
+
+/// The adaptive law takes over from the approach without shoving the ball sideways. Its first
+/// command once went straight down under the path point while the approach's last one lay down
+/// the shaft, ~1 cm of servo deflection below the read tip: the stiff outer joints jumped
+/// sideways and every run on the rigid cylinder hit 13–15 N at the hand-over. Down the shaft
+/// it stays within the 6 N limit (2.8 N measured), and tracks 2 N better than the
+/// thesis's 0.029 N. At the thesis's sliding speed (6 s per segment): at 1 s per segment the
+/// thesis Cartesian law itself reaches 7 N on this cylinder.
+#[test]
+fn adaptive_law_takes_over_from_the_approach_without_a_sideways_jump() {
+    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let run = run_variation(Body::Cylinder, Controller::Adaptive, 0, &options).unwrap();
+    assert_eq!(run.aborted, None);
+    let m = run.metrics.expect("the approach reached 2 N");
+    eprintln!("adaptive cylinder: {m:?}, safety {:?}", run.safety);
+    assert!(run.safety.max_contact_force_n < 6.0, "contact force {} N", run.safety.max_contact_force_n);
+    assert!(m.mean_abs_error < THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR, "mean |e| {} N", m.mean_abs_error);
+}

@@ -773,7 +773,11 @@ fn tracking_command(
             // on a compliant insertion the read tip stops at the surface while the command goes on.
             let z = law.command(&input(*z_command));
             *z_command = z;
-            let p = [xy[0], xy[1], z];
+            // Down the shaft, as the thesis Cartesian law and the approach: the command lies
+            // the servo's ~1 cm deflection below the read tip, and taken straight down under
+            // (X, Y) it jumped sideways from the approach's last command in the first tick
+            // (13–15 N on the rigid cylinder in every run).
+            let p = along_shaft(xy, reading.tip[2], z);
             Ok((lp.ik(p)?, p))
         }
     }
