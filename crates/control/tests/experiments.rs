@@ -6,14 +6,20 @@ use control::experiment::*;
 /// The thesis's mean |F − F*| of the Cartesian hybrid control on the rigid cylinder (N).
 const THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR: f64 = 0.029;
 
+/// Run 0 of `controller` sliding at 2 N on the rigid cylinder at the full thesis timing (6 s per
+/// segment: ~1 s of wall time), completed, with its metrics after the approach.
+fn cylinder_run_at_thesis_speed(controller: Controller) -> (Run, RunMetrics) {
+    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
+    let run = run_variation(Body::Cylinder, controller, 0, &options).unwrap();
+    assert_eq!(run.aborted, None);
+    let m = run.metrics.clone().expect("the approach reached 2 N");
+    eprintln!("{} cylinder: {m:?}, safety {:?}, wall {:.2} s", controller.name(), run.safety, run.wall_s);
+    (run, m)
+}
+
 #[test]
 fn cartesian_control_on_the_cylinder_tracks_2n_better_than_the_thesis() {
-    // The full thesis timing (6 s per segment): the cylinder runs in ~1 s of wall time.
-    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
-    let run = run_variation(Body::Cylinder, Controller::ThesisCartesian, 0, &options).unwrap();
-    assert_eq!(run.aborted, None);
-    let m = run.metrics.expect("the approach reached 2 N");
-    eprintln!("cartesian cylinder: {m:?}, safety {:?}, wall {:.2} s", run.safety, run.wall_s);
+    let (run, m) = cylinder_run_at_thesis_speed(Controller::ThesisCartesian);
     // 4 segments × 6 s at 100 Hz after the approach.
     assert_eq!(m.samples, 2400);
     assert!(
@@ -247,11 +253,7 @@ fn sweep_runs_the_law_it_is_given_in_every_condition() {
 /// thesis Cartesian law itself reaches 7 N on this cylinder.
 #[test]
 fn adaptive_law_takes_over_from_the_approach_without_a_sideways_jump() {
-    let options = SlidingOptions { runs: 1, ..SlidingOptions::default() };
-    let run = run_variation(Body::Cylinder, Controller::Adaptive, 0, &options).unwrap();
-    assert_eq!(run.aborted, None);
-    let m = run.metrics.expect("the approach reached 2 N");
-    eprintln!("adaptive cylinder: {m:?}, safety {:?}", run.safety);
+    let (run, m) = cylinder_run_at_thesis_speed(Controller::Adaptive);
     assert!(run.safety.max_contact_force_n < 6.0, "contact force {} N", run.safety.max_contact_force_n);
     assert!(m.mean_abs_error < THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR, "mean |e| {} N", m.mean_abs_error);
 }
