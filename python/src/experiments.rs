@@ -1,12 +1,12 @@
 //! `probesim.experiments.run`: the thesis experiments of `probesim experiment NAME`, run by the
 //! same `control::experiment` functions, returned in memory instead of written to files.
 //!
-//! The body / controller selection below mirrors the CLI's (crates/cli/src/commands/experiment.rs):
-//! it is the only logic not in the control crate, a dozen lines of argument mapping.
+//! The body selection below mirrors the CLI's (crates/cli/src/commands/experiment.rs); which
+//! laws a controller family runs is `control::experiment::ControllerFamily::laws`, shared with it.
 
 use control::experiment::{
-    self, ApproachOptions, Body, CSV_HEADER, Controller, ExperimentError, LoopOptions, MeshSweepOptions, Run,
-    SinusoidOptions, SlidingOptions, StiffnessSweepOptions, summarize,
+    self, ApproachOptions, Body, CSV_HEADER, Controller, ControllerFamily, ExperimentError, LoopOptions,
+    MeshSweepOptions, Run, SinusoidOptions, SlidingOptions, StiffnessSweepOptions, summarize,
 };
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -27,26 +27,10 @@ fn bodies(py: Python<'_>, body: Option<&str>) -> PyResult<Vec<Body>> {
 }
 
 fn controllers(py: Python<'_>, name: &str, family: &str) -> PyResult<Vec<Controller>> {
-    // The law beyond the thesis first, then the thesis law it is compared with, as the CLI.
-    let beyond = match family {
-        "thesis" => None,
-        "adaptive" => Some(Controller::Adaptive),
-        "preview" => Some(Controller::Preview),
-        other => {
-            return Err(invalid_argument(
-                py,
-                format!("controller must be 'thesis', 'adaptive' or 'preview', got '{other}'"),
-            ));
-        }
-    };
-    Ok(match (name, beyond) {
-        ("joint", _) => vec![Controller::ThesisJoint],
-        ("cartesian", None) => vec![Controller::ThesisCartesian, Controller::ThesisJoint],
-        ("cartesian", Some(law)) => vec![law, Controller::ThesisCartesian],
-        (_, None) => vec![Controller::ThesisCartesian],
-        (_, Some(Controller::Preview)) => vec![Controller::Preview, Controller::ThesisCartesian],
-        (_, Some(law)) => vec![law],
-    })
+    let family = ControllerFamily::from_name(family).ok_or_else(|| {
+        invalid_argument(py, format!("controller must be 'thesis', 'adaptive' or 'preview', got '{family}'"))
+    })?;
+    Ok(family.laws(name))
 }
 
 fn experiment_error(py: Python<'_>, e: ExperimentError) -> PyErr {
@@ -170,7 +154,7 @@ pub fn run_experiment<'py>(
         let outcome = py.detach(move || -> Result<Outcome, ExperimentError> {
             let sliding = SlidingOptions { control: control.clone(), runs, seed, segment_s, ..Default::default() };
             let none = || {};
-            // A sweep runs one law in every condition: the family's Cartesian-structure law.
+            // A sweep runs one law in every condition (`ControllerFamily::laws` gives just it).
             let law = controllers.first().copied().unwrap_or(Controller::ThesisCartesian);
             match name_owned.as_str() {
                 "stiffness-sweep" | "mesh-sweep" => {

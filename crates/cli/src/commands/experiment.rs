@@ -3,7 +3,7 @@
 use super::experiment_record::{ExperimentRecording, Selection};
 use crate::error::CliError;
 use control::experiment::{
-    self, ApproachOptions, Body, Controller, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
+    self, ApproachOptions, Body, ControllerFamily, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
     StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, summarize, write_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
@@ -189,25 +189,13 @@ fn bodies(arg: Option<BodyArg>) -> Vec<Body> {
     }
 }
 
-fn controllers(name: ExperimentName, arg: ControllerArg) -> Vec<Controller> {
-    match (name, arg) {
-        (ExperimentName::Joint, _) => vec![Controller::ThesisJoint],
-        (ExperimentName::Cartesian, ControllerArg::Thesis) => {
-            vec![Controller::ThesisCartesian, Controller::ThesisJoint]
+impl ControllerArg {
+    fn family(self) -> ControllerFamily {
+        match self {
+            Self::Thesis => ControllerFamily::Thesis,
+            Self::Adaptive => ControllerFamily::Adaptive,
+            Self::Preview => ControllerFamily::Preview,
         }
-        (ExperimentName::Cartesian, ControllerArg::Adaptive) => vec![Controller::Adaptive, Controller::ThesisCartesian],
-        (_, ControllerArg::Preview) => vec![Controller::Preview, Controller::ThesisCartesian],
-        (_, ControllerArg::Thesis) => vec![Controller::ThesisCartesian],
-        (_, ControllerArg::Adaptive) => vec![Controller::Adaptive],
-    }
-}
-
-/// The one law of every condition of a sweep: Test 3 ran the thesis's Cartesian law.
-fn sweep_law(arg: ControllerArg) -> Controller {
-    match arg {
-        ControllerArg::Thesis => Controller::ThesisCartesian,
-        ControllerArg::Adaptive => Controller::Adaptive,
-        ControllerArg::Preview => Controller::Preview,
     }
 }
 
@@ -255,7 +243,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if let (false, Some(sponge)) = (sweep, sponges.first()) {
         control.sponge = sponge.clone();
     }
-    let controllers = if sweep { vec![sweep_law(args.controller)] } else { controllers(args.name, args.controller) };
+    let controllers = args.controller.family().laws(args.name.name());
     let first_frequency = SinusoidOptions::default().frequencies_hz.first().copied();
     let recording = match &args.record {
         Some(path) => {
@@ -364,7 +352,7 @@ fn run_sweep(
     out: &mut dyn std::io::Write,
 ) -> Result<(), CliError> {
     let runs = sliding.runs;
-    let controller = sweep_law(args.controller);
+    let controller = args.controller.family().sweep_law();
     let contact = args.sponge_contact.map_or(RigidContact::Nodes, SpongeContactArg::contact);
     let results: Vec<SweepResult> = if args.name == ExperimentName::StiffnessSweep {
         let mut options = StiffnessSweepOptions { sliding, controller, ..Default::default() };

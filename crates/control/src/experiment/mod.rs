@@ -16,6 +16,7 @@
 
 mod csv;
 mod experiments;
+mod family;
 mod pairing;
 mod run;
 mod scene;
@@ -27,6 +28,7 @@ mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
+pub use family::ControllerFamily;
 pub use pairing::MIN_PAIRS;
 pub use run::{
     Controller, LoopObserver, LoopOptions, ObserverFactory, Row, Run, RunKey, RunMetrics, Safety, SinusoidResponse,
