@@ -138,11 +138,12 @@ def run_experiment(
     noise_std: float = 0.0,
     latency_steps: int = 0,
     insertion_stiffness: float = 200.0,
-    kp: Optional[float] = None,
-    ki: Optional[float] = None,
+    kp: Optional[Sequence[float]] = None,
+    ki: Optional[Sequence[float]] = None,
     filter_window: int = 10,
     sponge_file: Optional[Sequence[_Path]] = None,
     sponge_contact: Optional[str] = None,
+    gain_scales: Optional[Sequence[float]] = None,
 ) -> Tuple[str, str, List[Dict[str, _F64]]]: ...
 
 _F32 = npt.NDArray[np.float32]

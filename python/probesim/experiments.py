@@ -1,7 +1,8 @@
 """The thesis experiments of ``probesim experiment NAME``, in memory.
 
 :func:`run` takes the CLI's options and returns what the CLI writes: ``result["summary"]`` is
-``summary.json``'s ``summary`` object (for the two sweeps, the whole sweep result), and
+``summary.json``'s ``summary`` object (for the sweeps, the whole sweep result; for "gain-sweep",
+``summary.json``'s ``gain_sweep`` object), and
 ``result["runs"]`` holds one record per run (``summary.json``'s ``runs`` entries) with its
 per-tick columns under ``"columns"`` (numpy arrays named like the CSV header), so that
 ``pandas.DataFrame(result["runs"][0]["columns"])`` is the run's CSV.
@@ -18,7 +19,15 @@ from probesim import _probesim
 __all__ = ["NAMES", "run"]
 
 #: Experiment names, as on the command line.
-NAMES = ("approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep")
+NAMES = (
+    "approach",
+    "joint",
+    "cartesian",
+    "sinusoid",
+    "stiffness-sweep",
+    "mesh-sweep",
+    "gain-sweep",
+)
 
 _OPTIONS = (
     "segment_s",
@@ -31,6 +40,7 @@ _OPTIONS = (
     "filter_window",
     "sponge_file",
     "sponge_contact",
+    "gain_scales",
 )
 
 
@@ -56,6 +66,12 @@ def run(
     ``sponge_file``: an ADF file (or, for "mesh-sweep", a list of two or more) whose one soft
     body replaces the built-in sponge, as ``--sponge-file``; ``sponge_contact``: "nodes",
     "clusters" or None (the file's own; node contact for the built-in sponges).
+    ``"gain-sweep"`` tunes the PI of the law ``controller`` names ("thesis": the thesis's
+    Cartesian law, or "preview") by sliding on each body with every (kp, ki) of a grid:
+    ``kp`` and ``ki`` take lists there (a float is a one-value list), and where one is not
+    given, each body's Table G.1 value times each of ``gain_scales`` (default 0.5, 1, 2). The
+    best safe pair is rerun against Table G.1's on the ``runs`` paths after the grid's
+    (``summary["bodies"][i]["validation"]``); its runs follow the grid's in ``runs``.
     Unknown or out-of-range options raise :class:`probesim.InvalidArgument`; a sponge file
     that cannot be read or parsed raises :class:`probesim.SceneError` (``.path`` and ``.line``
     name the offending place when there is one; an unreadable file is named in the message).
@@ -68,6 +84,10 @@ def run(
     # One path is the common case; the extension takes a list (mesh-sweep compares several).
     if isinstance(options.get("sponge_file"), (str, PathLike)):
         options["sponge_file"] = [options["sponge_file"]]
+    # The gains are lists for "gain-sweep"; one number is the one-value list every other takes.
+    for gain in ("kp", "ki"):
+        if isinstance(options.get(gain), (int, float)):
+            options[gain] = [options[gain]]
     summary_json, runs_json, columns = _probesim.run_experiment(
         name, body=body, controller=controller, seed=seed, runs=runs, **options
     )

@@ -5,8 +5,8 @@
 //! laws a controller family runs is `control::experiment::ControllerFamily::laws`, shared with it.
 
 use control::experiment::{
-    self, ApproachOptions, Body, CSV_HEADER, Controller, ControllerFamily, ExperimentError, LoopOptions,
-    MeshSweepOptions, Run, SinusoidOptions, SlidingOptions, StiffnessSweepOptions, summarize,
+    self, ApproachOptions, Body, CSV_HEADER, Controller, ControllerFamily, ExperimentError, GainSweepOptions,
+    LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions, StiffnessSweepOptions, summarize,
 };
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -15,7 +15,7 @@ use sim_core::model::RigidContact;
 
 use crate::errors::{ProbesimError, guard, invalid_argument};
 
-const NAMES: [&str; 6] = ["approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep"];
+const NAMES: [&str; 7] = ["approach", "joint", "cartesian", "sinusoid", "stiffness-sweep", "mesh-sweep", "gain-sweep"];
 
 fn bodies(py: Python<'_>, body: Option<&str>) -> PyResult<Vec<Body>> {
     match body {
@@ -88,7 +88,7 @@ fn columns<'py>(py: Python<'py>, run: &Run) -> PyResult<Bound<'py, PyDict>> {
 #[pyfunction]
 #[pyo3(signature = (name, body = None, controller = "thesis", seed = 0, runs = None, segment_s = 6.0,
     rate_hz = 100.0, noise_std = 0.0, latency_steps = 0, insertion_stiffness = 200.0, kp = None, ki = None,
-    filter_window = 10, sponge_file = None, sponge_contact = None))]
+    filter_window = 10, sponge_file = None, sponge_contact = None, gain_scales = None))]
 #[allow(clippy::too_many_arguments)] // mirrors the CLI's options one to one
 pub fn run_experiment<'py>(
     py: Python<'py>,
@@ -102,11 +102,12 @@ pub fn run_experiment<'py>(
     noise_std: f64,
     latency_steps: usize,
     insertion_stiffness: f64,
-    kp: Option<f64>,
-    ki: Option<f64>,
+    kp: Option<Vec<f64>>,
+    ki: Option<Vec<f64>>,
     filter_window: usize,
     sponge_file: Option<Vec<std::path::PathBuf>>,
     sponge_contact: Option<&str>,
+    gain_scales: Option<Vec<f64>>,
 ) -> PyResult<(String, String, Vec<Bound<'py, PyDict>>)> {
     guard("experiments.run", || {
         if !NAMES.contains(&name) {
@@ -125,7 +126,29 @@ pub fn run_experiment<'py>(
         }
         let bodies = bodies(py, body)?;
         let controllers = controllers(py, name, controller)?;
-        let mut control = LoopOptions { rate_hz, insertion_stiffness, kp, ki, filter_window, ..LoopOptions::default() };
+        let gain_sweep = name == "gain-sweep";
+        let (kp, ki) = (kp.unwrap_or_default(), ki.unwrap_or_default());
+        for (field, values) in [("kp", &kp), ("ki", &ki)] {
+            if !gain_sweep && values.len() > 1 {
+                return Err(invalid_argument(
+                    py,
+                    format!("{field} takes one value (got {}); 'gain-sweep' tries a list of gains", values.len()),
+                ));
+            }
+        }
+        if !gain_sweep && gain_scales.is_some() {
+            return Err(invalid_argument(py, "gain_scales is an option of 'gain-sweep' only".into()));
+        }
+        // The gain sweep sets its grid's gains per condition; the Table G.1 check below stands.
+        let one = |values: &[f64]| values.first().copied().filter(|_| !gain_sweep);
+        let mut control = LoopOptions {
+            rate_hz,
+            insertion_stiffness,
+            kp: one(&kp),
+            ki: one(&ki),
+            filter_window,
+            ..LoopOptions::default()
+        };
         control.sensor.noise_std = noise_std;
         control.sensor.latency_steps = latency_steps;
         control.sensor.seed = seed;
@@ -157,6 +180,27 @@ pub fn run_experiment<'py>(
             // A sweep runs one law in every condition (`ControllerFamily::laws` gives just it).
             let law = controllers.first().copied().unwrap_or(Controller::ThesisCartesian);
             match name_owned.as_str() {
+                "gain-sweep" => {
+                    let defaults = GainSweepOptions::default();
+                    let options = GainSweepOptions {
+                        sliding,
+                        bodies,
+                        controller: law,
+                        kp,
+                        ki,
+                        scales: gain_scales.unwrap_or(defaults.scales),
+                    };
+                    let result = experiment::gain_sweep(&options, &none)?;
+                    let all: Vec<Run> = result
+                        .bodies
+                        .iter()
+                        .flat_map(|b| {
+                            let validation = b.validation.iter().flat_map(|v| [&v.best, &v.table_g1]);
+                            b.conditions.iter().chain(validation).flat_map(|c| c.runs.iter().cloned())
+                        })
+                        .collect();
+                    Ok(Outcome::Sweep { summary: json(&result)?, runs_json: json(&all)?, runs: all })
+                }
                 "stiffness-sweep" | "mesh-sweep" => {
                     let sweep = if name_owned == "stiffness-sweep" {
                         let mut options = StiffnessSweepOptions { sliding, controller: law, ..Default::default() };

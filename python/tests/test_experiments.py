@@ -163,3 +163,32 @@ def test_preview_law_runs_beside_the_thesis_law_as_in_the_cli() -> None:
     assert sorted(r["controller"] for r in result["runs"]) == ["preview", "thesis_cartesian"]
     with pytest.raises(probesim.InvalidArgument, match="'thesis', 'adaptive' or 'preview'"):
         experiments.run("cartesian", body="cylinder", controller="pid", runs=1)
+
+
+def test_gain_sweep_tries_each_gain_pair_and_validates_the_best_as_the_cli() -> None:
+    result = experiments.run(
+        "gain-sweep",
+        body="sponge",
+        runs=2,
+        segment_s=0.5,
+        kp=[0.75e-3, 3e-3],
+        gain_scales=[1.0],
+    )
+    sponge = result["summary"]["bodies"][0]
+    gains = [(c["gains"]["kp"], c["gains"]["ki"]) for c in sponge["conditions"]]
+    # Both kp at Table G.1's sponge ki, then Table G.1's own pair.
+    assert gains == [(0.75e-3, 0.4e-3), (3e-3, 0.4e-3), (1.5e-3, 0.4e-3)]
+    grid_runs = [r for r in result["runs"] if r["index"] < 2]
+    assert [r["pi_gains"]["kp"] for r in grid_runs] == [0.75e-3] * 2 + [3e-3] * 2 + [1.5e-3] * 2
+    validation = sponge["validation"]
+    # Two validation conditions of two runs each, on the paths after the grid's, or none when
+    # Table G.1's pair is the best.
+    expected = 6 + (4 if validation is not None else 0)
+    assert len(result["runs"]) == expected
+    assert all(len(r["columns"]["t"]) > 0 for r in result["runs"])
+    with pytest.raises(probesim.InvalidArgument, match="kp takes one value"):
+        experiments.run("cartesian", body="sponge", runs=1, kp=[1e-3, 2e-3])
+    with pytest.raises(probesim.InvalidArgument, match="gain_scales is an option of 'gain-sweep'"):
+        experiments.run("cartesian", body="sponge", runs=1, gain_scales=[1.0])
+    with pytest.raises(probesim.InvalidArgument, match="'controller'"):
+        experiments.run("gain-sweep", body="sponge", controller="adaptive", runs=1)

@@ -132,3 +132,59 @@ fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
         assert!(runs.iter().all(|r| r["controller"] == "adaptive"), "{}", c["runs"]);
     }
 }
+
+/// `gain-sweep` writes every grid point's runs, the validation runs after them, a box plot and
+/// summary.json, and names the best pair on stderr; its gain lists are checked before any run.
+#[test]
+fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-gain-sweep");
+    let _ = std::fs::remove_dir_all(&tmp);
+    let cases: [(&[&str], &str); 5] = [
+        (&["cartesian", "--kp", "1e-3,2e-3"], "--kp takes one value (got 2)"),
+        (&["joint", "--gain-scales", "1"], "--gain-scales is an option of gain-sweep only"),
+        (&["gain-sweep", "--kp", "1e-3,1e-3"], "'kp': 0.001 is given twice"),
+        (&["gain-sweep", "--controller", "adaptive"], "'controller'"),
+        (&["gain-sweep", "--record", "x.mcap"], "--record records one run"),
+    ];
+    for (args, expected) in cases {
+        let mut all = vec!["experiment", "--body", "sponge", "--runs", "1", "--segment-s", "0.5"];
+        all.extend_from_slice(args);
+        assert_usage_error_before_output(&all, &tmp, &[expected]);
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .args(["experiment", "gain-sweep", "--body", "sponge", "--runs", "2", "--segment-s", "0.5"])
+        .args(["--kp", "0.75e-3", "--kp", "3e-3", "--gain-scales", "1", "--out"])
+        .arg(&tmp)
+        .output()
+        .expect("the probesim binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let dir = tmp.join("gain-sweep");
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), dir.join("summary.json").display().to_string());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json written"))
+            .expect("summary.json parses");
+    let sponge = &json["gain_sweep"]["bodies"][0];
+    let conditions = sponge["conditions"].as_array().expect("conditions");
+    // 0.75e-3 and 3e-3 at Table G.1's ki, then Table G.1's own pair.
+    let folders = ["kp-0.00075-ki-0.0004", "kp-0.003-ki-0.0004", "kp-0.0015-ki-0.0004"];
+    assert_eq!(conditions.len(), folders.len());
+    for folder in folders {
+        for k in 0..2 {
+            assert!(dir.join("sponge").join(folder).join(format!("run-{k}.csv")).is_file(), "{folder} run {k}");
+        }
+    }
+    let best = &conditions[sponge["best"].as_u64().expect("a best grid point") as usize];
+    let (kp, ki) = (best["gains"]["kp"].as_f64().unwrap(), best["gains"]["ki"].as_f64().unwrap());
+    let named = format!("gain-sweep sponge (cartesian law): best kp={kp},ki={ki}");
+    let table_best = format!("gain-sweep sponge (cartesian law): Table G.1's kp={kp},ki={ki} is the best");
+    assert!(stderr.contains(&named) || stderr.contains(&table_best), "{stderr}");
+    if best["table_g1"] == false {
+        // Runs 2 and 3: the paths after the grid's.
+        let validation = dir.join("sponge/validation").join(format!("kp-{kp}-ki-{ki}"));
+        assert!(validation.join("run-2.csv").is_file() && validation.join("run-3.csv").is_file());
+        assert!(stderr.contains("on 2 new paths"), "{stderr}");
+    }
+    let png = std::fs::read(dir.join("sponge/error-integral.png")).expect("the box plot is written");
+    assert_eq!(png[..8], [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n']);
+}

@@ -6,6 +6,7 @@ mod cylinder_reference;
 mod cylinder_steady_error;
 mod env;
 mod experiments;
+mod gain_sweep;
 mod joint_space;
 mod preview;
 mod report;

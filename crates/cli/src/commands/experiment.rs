@@ -3,8 +3,8 @@
 use super::experiment_record::{ExperimentRecording, Selection};
 use crate::error::CliError;
 use control::experiment::{
-    self, ApproachOptions, Body, ControllerFamily, LoopOptions, MeshSweepOptions, Run, SinusoidOptions, SlidingOptions,
-    StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, summarize, write_csv,
+    self, ApproachOptions, Body, ControllerFamily, GainSweepOptions, LoopOptions, MeshSweepOptions, Run,
+    SinusoidOptions, SlidingOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepResult, summarize, write_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use sim_core::model::RigidContact;
@@ -30,6 +30,10 @@ pub enum ExperimentName {
     /// 5x5x3 and 9x9x5 sponge lattices, or on each --sponge-file given (--body is ignored;
     /// --controller as for stiffness-sweep).
     MeshSweep,
+    /// Tuning: Cartesian sliding at 2 N on each body over a grid of PI gains (--kp, --ki: lists;
+    /// default Table G.1's times --gain-scales), the best safe pair rerun against Table G.1's on
+    /// new paths (--controller thesis = the thesis's Cartesian law, or preview).
+    GainSweep,
 }
 
 impl ExperimentName {
@@ -41,6 +45,7 @@ impl ExperimentName {
             Self::Sinusoid => "sinusoid",
             Self::StiffnessSweep => "stiffness-sweep",
             Self::MeshSweep => "mesh-sweep",
+            Self::GainSweep => "gain-sweep",
         }
     }
 }
@@ -98,10 +103,15 @@ probesim experiment cartesian --body sponge --kp 2e-3 --ki 0.2e-3   # tune the P
 probesim experiment stiffness-sweep --runs 10 --sponge-contact clusters   # Test 3.1 as the thesis files' contact\n  \
 probesim experiment stiffness-sweep --runs 10 --controller adaptive   # Test 3.1 with the adaptive law\n  \
 probesim experiment cartesian --body sponge --sponge-file my_sponge.yaml   # slide on your own ADF sponge\n  \
-probesim experiment mesh-sweep --sponge-file sponge_default.yaml --sponge-file sponge_moreV.yaml   # compare sponges\n\n\
+probesim experiment mesh-sweep --sponge-file sponge_default.yaml --sponge-file sponge_moreV.yaml   # compare sponges\n  \
+probesim experiment gain-sweep --body sponge   # kp, ki each at 0.5, 1, 2 x Table G.1's; best vs G.1 on new paths\n  \
+probesim experiment gain-sweep --body cloth --kp 1e-3,2e-3,4e-3 --ki 0.4e-3,0.8e-3 --runs 6\n\n\
 Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joint baseline of\n\
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
-and prints the summary's path. Every condition (and run record) of summary.json gives the PI\n\
+and prints the summary's path. gain-sweep writes DIR/gain-sweep/<body>/kp-<kp>-ki-<ki>/run-<k>.csv,\n\
+the best pair's and Table G.1's validation runs under DIR/gain-sweep/<body>/validation/, a box plot\n\
+DIR/gain-sweep/<body>/error-integral.png and DIR/gain-sweep/summary.json, and names each body's best\n\
+pair on stderr. Every condition (and run record) of summary.json gives the PI\n\
 gains used (pi_gains: kp, ki, kd). Run k = 0 follows the thesis path; k >= 1 shifts it by a\n\
 seeded offset of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
 --record FILE writes an MCAP recording (open it in Foxglove) of ONE run: run --record-run K\n\
@@ -147,13 +157,18 @@ pub struct ExperimentArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 200.0)]
     insertion_stiffness: f64,
     /// Proportional gain (m/N per tick) of the thesis PI laws and of the preview law's PI, in
-    /// place of each body's Table G.1 value (cylinder 1.5e-3, sponge 1.5e-3, cloth 1e-3).
-    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N")]
-    kp: Option<f64>,
+    /// place of each body's Table G.1 value (cylinder 1.5e-3, sponge 1.5e-3, cloth 1e-3);
+    /// gain-sweep takes a list (1e-3,2e-3 or the option repeated).
+    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N", value_delimiter = ',')]
+    kp: Vec<f64>,
     /// Integral gain (m/N per tick; the I term sums the error once per tick), in place of
-    /// Table G.1's (cylinder 0.8e-3, sponge 0.4e-3, cloth 0.8e-3).
-    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N")]
-    ki: Option<f64>,
+    /// Table G.1's (cylinder 0.8e-3, sponge 0.4e-3, cloth 0.8e-3); gain-sweep takes a list.
+    #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N", value_delimiter = ',')]
+    ki: Vec<f64>,
+    /// gain-sweep only: factors on each body's Table G.1 kp (ki) where --kp (--ki) is not given
+    /// (default 0.5,1,2).
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', value_name = "S")]
+    gain_scales: Option<Vec<f64>>,
     /// Moving-average window on the sensed force (control ticks; thesis: 10).
     #[arg(long, default_value_t = 10, value_name = "TICKS")]
     filter_window: usize,
@@ -200,7 +215,7 @@ impl ControllerArg {
 }
 
 /// Bad options and unreadable sponge files are usage errors (exit 2); the rest are failures.
-fn usage(e: experiment::ExperimentError) -> CliError {
+pub(super) fn usage(e: experiment::ExperimentError) -> CliError {
     match e {
         experiment::ExperimentError::InvalidOption { .. } | experiment::ExperimentError::SpongeFile(_) => {
             CliError::Usage(e.to_string())
@@ -222,11 +237,31 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     if runs == 0 || runs > 10_000 {
         return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
     }
+    let gain_sweep = args.name == ExperimentName::GainSweep;
+    for (flag, values) in [("--kp", &args.kp), ("--ki", &args.ki)] {
+        if !gain_sweep && values.len() > 1 {
+            return Err(CliError::Usage(format!(
+                "{flag} takes one value (got {}); gain-sweep tries a list of gains",
+                values.len()
+            )));
+        }
+    }
+    if !gain_sweep && args.gain_scales.is_some() {
+        return Err(CliError::Usage("--gain-scales is an option of gain-sweep only".into()));
+    }
+    if gain_sweep && args.record.is_some() {
+        return Err(CliError::Usage(
+            "--record records one run; gain-sweep runs many conditions: record one grid point with \
+             `probesim experiment cartesian --kp KP --ki KI --record FILE`"
+                .into(),
+        ));
+    }
     let mut control = LoopOptions {
         rate_hz: args.rate_hz,
         insertion_stiffness: args.insertion_stiffness,
-        kp: args.kp,
-        ki: args.ki,
+        // The gain sweep sets its grid's gains per condition; the Table G.1 check below stands.
+        kp: args.kp.first().copied().filter(|_| !gain_sweep),
+        ki: args.ki.first().copied().filter(|_| !gain_sweep),
         filter_window: args.filter_window,
         ..LoopOptions::default()
     };
@@ -268,19 +303,24 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
         run_sweep(args, sliding, &sponges, out)?;
         return finish_recording(recording);
     }
+    if gain_sweep {
+        let options = GainSweepOptions {
+            sliding: SlidingOptions { control, runs, seed: args.seed, segment_s: args.segment_s, ..Default::default() },
+            bodies,
+            controller: args.controller.family().sweep_law(),
+            kp: args.kp.clone(),
+            ki: args.ki.clone(),
+            scales: args.gain_scales.clone().unwrap_or_else(|| GainSweepOptions::default().scales),
+        };
+        return super::experiment_gain_sweep::run(&options, &args.out.join(args.name.name()), &args.sponge_file, out);
+    }
     let sinusoid_options = SinusoidOptions { control: control.clone(), runs, seed: args.seed, ..Default::default() };
     let total = match args.name {
         ExperimentName::Approach => bodies.len() * runs,
         ExperimentName::Sinusoid => bodies.len() * controllers.len() * runs * sinusoid_options.frequencies_hz.len(),
         _ => bodies.len() * controllers.len() * runs,
     };
-    let bar = ProgressBar::new(total as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_message(args.name.name());
+    let bar = progress_bar(total, args.name.name());
     let tick = || bar.inc(1);
     let results: Vec<Run> = match args.name {
         ExperimentName::Approach => {
@@ -293,8 +333,8 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
             experiment::sliding(&bodies, &controllers, &options, &tick)
         }
         ExperimentName::Sinusoid => experiment::sinusoid(&bodies, &controllers, &sinusoid_options, &tick),
-        ExperimentName::StiffnessSweep | ExperimentName::MeshSweep => {
-            return Err(CliError::Runtime("sweeps are run by run_sweep".into()));
+        ExperimentName::StiffnessSweep | ExperimentName::MeshSweep | ExperimentName::GainSweep => {
+            return Err(CliError::Runtime("sweeps are run by run_sweep and experiment_gain_sweep".into()));
         }
     }
     .map_err(usage)?;
@@ -332,7 +372,7 @@ fn finish_recording(recording: Option<ExperimentRecording>) -> Result<(), CliErr
     Ok(())
 }
 
-fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
+pub(super) fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     let bar = ProgressBar::new(total as u64);
     if let Ok(style) =
         ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
@@ -406,6 +446,6 @@ fn run_sweep(
     Ok(())
 }
 
-fn create_dir(path: &Path) -> Result<(), CliError> {
+pub(super) fn create_dir(path: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(path).map_err(|e| CliError::Runtime(format!("creating '{}': {e}", path.display())))
 }

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod experiment;
+pub mod experiment_gain_sweep;
 pub mod experiment_record;
 pub mod psm;
 pub mod reproduce;

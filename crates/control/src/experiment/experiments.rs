@@ -49,6 +49,10 @@ pub struct SlidingOptions {
     /// Runs per condition. Run 0 follows the thesis path; run k ≥ 1 shifts all five waypoints
     /// by one seeded offset, uniform in ±`path_offset_m` in x and y. Default 10.
     pub runs: usize,
+    /// Index of the first run: the runs are `first_run .. first_run + runs`. Default 0, so run 0
+    /// is the thesis path; a later start gives only seeded offsets, none of the earlier runs'
+    /// (the gain sweep validates its pick on the runs after its own).
+    pub first_run: usize,
     /// Largest path offset (m). Default 0.01.
     pub path_offset_m: f64,
     /// Base seed.
@@ -62,6 +66,7 @@ impl Default for SlidingOptions {
             segment_s: 6.0,
             target_force: 2.0,
             runs: 10,
+            first_run: 0,
             path_offset_m: 0.01,
             seed: 0,
         }
@@ -199,7 +204,7 @@ pub fn sliding(
     let mut jobs = Vec::new();
     for &body in bodies {
         for &controller in controllers {
-            for index in 0..options.runs {
+            for index in options.first_run..options.first_run + options.runs {
                 let seed = run_seed(options.seed, index);
                 let offset = path_offset(seed, index, options.path_offset_m);
                 jobs.push(Job { body, controller, index, seed, kind: Kind::Sliding { offset } });

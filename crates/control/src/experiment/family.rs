@@ -28,7 +28,7 @@ impl ControllerFamily {
     /// The laws experiment `experiment` (its CLI name) runs, the primary first and then the
     /// baseline it is paired with: `joint` runs the thesis joint law whatever the family;
     /// `cartesian` pairs the family's law with the thesis Cartesian one (the thesis family:
-    /// Cartesian with joint); the sweeps run [`Self::sweep_law`] alone; the others run the
+    /// Cartesian with joint); the sweeps (and the gain sweep) run [`Self::sweep_law`] alone; the others run the
     /// family's law, the preview law paired with the thesis Cartesian one.
     ///
     /// ```
@@ -40,7 +40,7 @@ impl ControllerFamily {
     pub fn laws(self, experiment: &str) -> Vec<Controller> {
         match (experiment, self) {
             ("joint", _) => vec![Controller::ThesisJoint],
-            ("stiffness-sweep" | "mesh-sweep", family) => vec![family.sweep_law()],
+            ("stiffness-sweep" | "mesh-sweep" | "gain-sweep", family) => vec![family.sweep_law()],
             ("cartesian", Self::Thesis) => vec![Controller::ThesisCartesian, Controller::ThesisJoint],
             ("cartesian", family) => vec![family.sweep_law(), Controller::ThesisCartesian],
             (_, Self::Thesis) => vec![Controller::ThesisCartesian],
@@ -67,13 +67,14 @@ mod tests {
 
     #[test]
     fn every_experiment_and_family_runs_the_laws_of_the_cli_table() {
-        let table: [(&str, [Vec<Controller>; 3]); 6] = [
+        let table: [(&str, [Vec<Controller>; 3]); 7] = [
             ("approach", [vec![TC], vec![A], vec![P, TC]]),
             ("joint", [vec![TJ], vec![TJ], vec![TJ]]),
             ("cartesian", [vec![TC, TJ], vec![A, TC], vec![P, TC]]),
             ("sinusoid", [vec![TC], vec![A], vec![P, TC]]),
             ("stiffness-sweep", [vec![TC], vec![A], vec![P]]),
             ("mesh-sweep", [vec![TC], vec![A], vec![P]]),
+            ("gain-sweep", [vec![TC], vec![A], vec![P]]),
         ];
         for (experiment, expected) in table {
             for (family, laws) in [Thesis, Adaptive, Preview].into_iter().zip(expected) {

@@ -10,6 +10,8 @@
 //! * [`sliding`] with [`Controller::ThesisJoint`] or [`Controller::ThesisCartesian`] (or
 //!   [`Controller::Adaptive`]): Test 1 / Test 2.1, constant 2 N along the five waypoints.
 //! * [`sinusoid`]: Test 2.2, F*(t) = 2 + 0.5 sin(2πft) at q1 = 0, q2 = −20°.
+//! * [`gain_sweep`]: the sliding runs over a grid of PI gains per body, the best safe pair
+//!   checked against Table G.1's on new paths.
 //!
 //! Runs are independent (each owns its model and state) and run in parallel with rayon;
 //! results are ordered by run index, so the output is deterministic.
@@ -17,6 +19,7 @@
 mod csv;
 mod experiments;
 mod family;
+mod gain_sweep;
 mod pairing;
 mod run;
 mod scene;
@@ -29,6 +32,10 @@ mod sweeps;
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
 pub use family::ControllerFamily;
+pub use gain_sweep::{
+    BodyGainSweep, GAIN_SWEEP, GainCondition, GainSweepOptions, GainSweepResult, GainValidation, gain_sweep,
+    gains_label,
+};
 pub use pairing::MIN_PAIRS;
 pub use run::{
     Controller, LoopObserver, LoopOptions, ObserverFactory, Row, Run, RunKey, RunMetrics, Safety, SinusoidResponse,
