@@ -133,8 +133,8 @@ fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
     }
 }
 
-/// `gain-sweep` writes every grid point's runs, the validation runs after them, a box plot and
-/// summary.json, and names the best pair on stderr; its gain lists are checked before any run.
+/// `gain-sweep` writes every grid point's runs, the validation runs after them, a box plot, a
+/// heatmap and summary.json, and names the best pair on stderr; its gain lists are checked before any run.
 #[test]
 fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
     let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-gain-sweep");
@@ -185,6 +185,8 @@ fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
         assert!(validation.join("run-2.csv").is_file() && validation.join("run-3.csv").is_file());
         assert!(stderr.contains("on 2 new paths"), "{stderr}");
     }
-    let png = std::fs::read(dir.join("sponge/error-integral.png")).expect("the box plot is written");
-    assert_eq!(png[..8], [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n']);
+    for figure in ["error-integral.png", "mean-error.png"] {
+        let png = std::fs::read(dir.join("sponge").join(figure)).expect("the box plot and heatmap are written");
+        assert_eq!(png[..8], [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'], "{figure}");
+    }
 }

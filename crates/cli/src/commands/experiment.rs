@@ -110,8 +110,8 @@ Writes DIR/<experiment>/<body>/run-<k>.csv (sinusoid: run-<k>-<f>Hz.csv; the joi
 cartesian: DIR/cartesian/<body>/joint/run-<k>.csv) and DIR/<experiment>/summary.json,\n\
 and prints the summary's path. gain-sweep writes DIR/gain-sweep/<body>/kp-<kp>-ki-<ki>/run-<k>.csv,\n\
 the best pair's and Table G.1's validation runs under DIR/gain-sweep/<body>/validation/, a box plot\n\
-DIR/gain-sweep/<body>/error-integral.png and DIR/gain-sweep/summary.json, and names each body's best\n\
-pair on stderr. Every condition (and run record) of summary.json gives the PI\n\
+DIR/gain-sweep/<body>/error-integral.png, a heatmap of the mean error DIR/gain-sweep/<body>/mean-error.png\n\
+and DIR/gain-sweep/summary.json, and names each body's best pair on stderr. Every condition (and run record) of summary.json gives the PI\n\
 gains used (pi_gains: kp, ki, kd). Run k = 0 follows the thesis path; k >= 1 shifts it by a\n\
 seeded offset of up to 1 cm in x and y. Use a release build for the full 10-run experiments.\n\n\
 --record FILE writes an MCAP recording (open it in Foxglove) of ONE run: run --record-run K\n\

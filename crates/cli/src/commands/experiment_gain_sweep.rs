@@ -1,8 +1,9 @@
 //! `probesim experiment gain-sweep`: the PI gains of a force law tried over a grid on each body,
-//! written as the other experiments are (CSVs, summary.json) plus a box plot per body.
+//! written as the other experiments are (CSVs, summary.json) plus a box plot and a heatmap per body.
 
 use crate::error::CliError;
-use control::experiment::{self, GainCondition, GainSweepOptions, GainSweepResult, gains_label};
+use control::experiment::{self, BodyGainSweep, GainCondition, GainSweepOptions, GainSweepResult, gains_label};
+use control::report::HeatCell;
 use std::path::{Path, PathBuf};
 
 /// Folder of a grid point's runs: `kp-0.0015-ki-0.0004`.
@@ -69,8 +70,46 @@ fn write_outputs(result: &GainSweepResult, dir: &Path) -> Result<(), CliError> {
         let title = format!("{}: ∫|F − F*| dt per kp/ki ({} law)", body.body.name(), result.controller.name());
         control::report::box_plot(&figure, &title, "∫|F − F*| dt (N·s)", &groups)
             .map_err(|e| CliError::Runtime(e.to_string()))?;
+        mean_error_heatmap(&body_dir.join("mean-error.png"), result, body)?;
     }
     Ok(())
+}
+
+/// Mean |F − F*| over the grid, kp across and ki up; unsafe points grey.
+fn mean_error_heatmap(path: &Path, result: &GainSweepResult, body: &BodyGainSweep) -> Result<(), CliError> {
+    let axis = |value: fn(&GainCondition) -> f64| {
+        let mut values: Vec<f64> = body.conditions.iter().map(value).collect();
+        values.sort_by(f64::total_cmp);
+        values.dedup();
+        values
+    };
+    let (kp, ki) = (axis(|c| c.gains.kp), axis(|c| c.gains.ki));
+    let cells: Vec<HeatCell> = body
+        .conditions
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut text = vec![c.summary.mean_abs_error_n.map_or_else(|| "no run".into(), |e| format!("{e:.4} N"))];
+            let marks: Vec<&str> = [(body.best == Some(i), "best"), (c.table_g1, "Table G.1"), (!c.safe, "unsafe")]
+                .into_iter()
+                .filter_map(|(on, mark)| on.then_some(mark))
+                .collect();
+            if !marks.is_empty() {
+                text.push(marks.join(", "));
+            }
+            HeatCell {
+                x: kp.iter().position(|&v| v == c.gains.kp).unwrap_or(0),
+                y: ki.iter().position(|&v| v == c.gains.ki).unwrap_or(0),
+                value: c.safe.then_some(c.summary.mean_abs_error_n).flatten(),
+                text,
+            }
+        })
+        .collect();
+    let labels = |values: &[f64]| values.iter().map(|v| format!("{v}")).collect::<Vec<_>>();
+    let title =
+        format!("{}: mean |F − F*| per kp, ki ({} law; grey: unsafe)", body.body.name(), result.controller.name());
+    control::report::heatmap(path, &title, ("kp (m/N per tick)", &labels(&kp)), ("ki", &labels(&ki)), &cells)
+        .map_err(|e| CliError::Runtime(e.to_string()))
 }
 
 fn error_n(c: &GainCondition) -> String {

@@ -148,7 +148,7 @@ pub struct GainCondition {
     /// Every run completed, none over the force limit, none through the body, and the insertion
     /// supervisor never had to override the law: the grid points the best is picked from. (Gains
     /// that the supervisor holds under the limit are unstable: on the cloth, ki = 2× Table G.1's
-    /// needed it thousands of ticks per run, at 1.2 N mean error.)
+    /// needed it 6 333 ticks in 10 runs, at 1.2 N mean error.)
     pub safe: bool,
     /// Control ticks at which the insertion supervisor overrode the law, summed over the runs.
     pub supervisor_ticks: u64,

@@ -448,3 +448,90 @@ pub(crate) fn draw_all(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, Rep
     sweep_figures(dir, &r.mesh, &mut files)?;
     Ok(files)
 }
+
+/// One cell of a [`heatmap`]: column `x`, row `y` (0 at the bottom), the value its colour shows
+/// (`None`: grey, e.g. an unsafe grid point) and up to two lines of text written in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatCell {
+    /// Column.
+    pub x: usize,
+    /// Row, from the bottom.
+    pub y: usize,
+    /// The coloured value (positive; the scale is logarithmic), or `None` for grey.
+    pub value: Option<f64>,
+    /// Text lines in the cell.
+    pub text: Vec<String>,
+}
+
+/// Green (low) to yellow to red (high), at `t` in [0, 1].
+fn heat_colour(t: f64) -> RGBColor {
+    let (low, mid, high) = ([46.0, 160.0, 67.0], [250.0, 220.0, 80.0], [214.0, 39.0, 40.0]);
+    let (a, b, s) = if t < 0.5 { (low, mid, 2.0 * t) } else { (mid, high, 2.0 * t - 1.0) };
+    let c = |i: usize| (a[i] + (b[i] - a[i]) * s.clamp(0.0, 1.0)).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+/// A grid of coloured cells on a log colour scale between the smallest and largest value, with
+/// column labels below (`x_desc` under them) and row labels on the left (`y_desc` above them):
+/// e.g. the mean |F − F*| over a (kp, ki) grid.
+pub fn heatmap(
+    path: &Path,
+    title: &str,
+    (x_desc, x_labels): (&str, &[String]),
+    (y_desc, y_labels): (&str, &[String]),
+    cells: &[HeatCell],
+) -> Result<(), ReportError> {
+    let err = plot_error(path);
+    register_font().map_err(&err)?;
+    let (nx, ny) = (x_labels.len().max(1), y_labels.len().max(1));
+    let logs: Vec<f64> = cells.iter().filter_map(|c| c.value).filter(|v| *v > 0.0).map(f64::ln).collect();
+    let (lo, hi) = logs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let root = BitMapBackend::new(path, (260 + 150 * nx as u32, 160 + 90 * ny as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    // Room left of the cells for the row labels and below them for the column labels.
+    let (x0, y0) = (-1.25, -1.1);
+    let mut chart = titled_chart(&root, title)
+        .build_cartesian_2d(x0..nx as f64 - 0.5, y0..ny as f64 - 0.5)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_axes()
+        .x_labels(0)
+        .y_labels(0)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    let centred = TextStyle::from((FONT_FAMILY, 14).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+    let right = TextStyle::from((FONT_FAMILY, 14).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+    let bold = TextStyle::from((FONT_FAMILY, 15).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+    for cell in cells {
+        let (x, y) = (cell.x as f64, cell.y as f64);
+        let colour = match cell.value {
+            Some(v) if v > 0.0 && hi > lo => heat_colour((v.ln() - lo) / (hi - lo)),
+            Some(v) if v > 0.0 => heat_colour(0.0),
+            _ => RGBColor(190, 190, 190),
+        };
+        chart
+            .draw_series([
+                Rectangle::new([(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)], colour.filled()),
+                Rectangle::new([(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)], WHITE.stroke_width(2)),
+            ])
+            .map_err(|e| err(e.to_string()))?;
+        let n = cell.text.len() as f64;
+        for (i, line) in cell.text.iter().enumerate() {
+            let dy = 0.15 * ((n - 1.0) / 2.0 - i as f64);
+            chart
+                .draw_series(std::iter::once(Text::new(line.clone(), (x, y + dy), centred.clone())))
+                .map_err(|e| err(e.to_string()))?;
+        }
+    }
+    let labels = x_labels.iter().enumerate().map(|(i, l)| Text::new(l.clone(), (i as f64, -0.75), centred.clone()));
+    let rows = y_labels.iter().enumerate().map(|(i, l)| Text::new(l.clone(), (-0.6, i as f64), right.clone()));
+    chart.draw_series(labels.chain(rows)).map_err(|e| err(e.to_string()))?;
+    let descs = [
+        Text::new(x_desc.to_string(), ((nx as f64 - 1.0) / 2.0, -0.98), bold.clone()),
+        Text::new(y_desc.to_string(), (-0.85, ny as f64 - 0.62), bold),
+    ];
+    chart.draw_series(descs).map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))
+}
