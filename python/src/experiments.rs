@@ -126,26 +126,14 @@ pub fn run_experiment<'py>(
         }
         let bodies = bodies(py, body)?;
         let controllers = controllers(py, name, controller)?;
-        let gain_sweep = name == "gain-sweep";
         let (kp, ki) = (kp.unwrap_or_default(), ki.unwrap_or_default());
-        for (field, values) in [("kp", &kp), ("ki", &ki)] {
-            if !gain_sweep && values.len() > 1 {
-                return Err(invalid_argument(
-                    py,
-                    format!("{field} takes one value (got {}); 'gain-sweep' tries a list of gains", values.len()),
-                ));
-            }
-        }
-        if !gain_sweep && gain_scales.is_some() {
-            return Err(invalid_argument(py, "gain_scales is an option of 'gain-sweep' only".into()));
-        }
-        // The gain sweep sets its grid's gains per condition; the Table G.1 check below stands.
-        let one = |values: &[f64]| values.first().copied().filter(|_| !gain_sweep);
+        let (one_kp, one_ki) =
+            experiment::single_gains(name, &kp, &ki, gain_scales.is_some()).map_err(|e| experiment_error(py, e))?;
         let mut control = LoopOptions {
             rate_hz,
             insertion_stiffness,
-            kp: one(&kp),
-            ki: one(&ki),
+            kp: one_kp,
+            ki: one_ki,
             filter_window,
             ..LoopOptions::default()
         };

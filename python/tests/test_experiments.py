@@ -186,9 +186,9 @@ def test_gain_sweep_tries_each_gain_pair_and_validates_the_best_as_the_cli() -> 
     expected = 6 + (4 if validation is not None else 0)
     assert len(result["runs"]) == expected
     assert all(len(r["columns"]["t"]) > 0 for r in result["runs"])
-    with pytest.raises(probesim.InvalidArgument, match="kp takes one value"):
+    with pytest.raises(probesim.InvalidArgument, match="cartesian takes one value"):
         experiments.run("cartesian", body="sponge", runs=1, kp=[1e-3, 2e-3])
-    with pytest.raises(probesim.InvalidArgument, match="gain_scales is an option of 'gain-sweep'"):
+    with pytest.raises(probesim.InvalidArgument, match="only gain-sweep takes it"):
         experiments.run("cartesian", body="sponge", runs=1, gain_scales=[1.0])
     with pytest.raises(probesim.InvalidArgument, match="'controller'"):
         experiments.run("gain-sweep", body="sponge", controller="adaptive", runs=1)

@@ -140,8 +140,8 @@ fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
     let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-gain-sweep");
     let _ = std::fs::remove_dir_all(&tmp);
     let cases: [(&[&str], &str); 5] = [
-        (&["cartesian", "--kp", "1e-3,2e-3"], "--kp takes one value (got 2)"),
-        (&["joint", "--gain-scales", "1"], "--gain-scales is an option of gain-sweep only"),
+        (&["cartesian", "--kp", "1e-3,2e-3"], "'kp': cartesian takes one value (got 2)"),
+        (&["joint", "--gain-scales", "1"], "'gain_scales': only gain-sweep takes it, not joint"),
         (&["gain-sweep", "--kp", "1e-3,1e-3"], "'kp': 0.001 is given twice"),
         (&["gain-sweep", "--controller", "adaptive"], "'controller'"),
         (&["gain-sweep", "--record", "x.mcap"], "--record records one run"),

@@ -238,17 +238,8 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
         return Err(CliError::Usage(format!("--runs must be in 1..=10000, got {runs}")));
     }
     let gain_sweep = args.name == ExperimentName::GainSweep;
-    for (flag, values) in [("--kp", &args.kp), ("--ki", &args.ki)] {
-        if !gain_sweep && values.len() > 1 {
-            return Err(CliError::Usage(format!(
-                "{flag} takes one value (got {}); gain-sweep tries a list of gains",
-                values.len()
-            )));
-        }
-    }
-    if !gain_sweep && args.gain_scales.is_some() {
-        return Err(CliError::Usage("--gain-scales is an option of gain-sweep only".into()));
-    }
+    let (kp, ki) =
+        experiment::single_gains(args.name.name(), &args.kp, &args.ki, args.gain_scales.is_some()).map_err(usage)?;
     if gain_sweep && args.record.is_some() {
         return Err(CliError::Usage(
             "--record records one run; gain-sweep runs many conditions: record one grid point with \
@@ -259,9 +250,8 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let mut control = LoopOptions {
         rate_hz: args.rate_hz,
         insertion_stiffness: args.insertion_stiffness,
-        // The gain sweep sets its grid's gains per condition; the Table G.1 check below stands.
-        kp: args.kp.first().copied().filter(|_| !gain_sweep),
-        ki: args.ki.first().copied().filter(|_| !gain_sweep),
+        kp,
+        ki,
         filter_window: args.filter_window,
         ..LoopOptions::default()
     };

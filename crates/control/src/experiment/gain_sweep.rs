@@ -285,6 +285,40 @@ fn validate(
     Ok(GainValidation { first_run, best, table_g1, comparison })
 }
 
+/// The one kp and ki that experiment `experiment` (its CLI name) runs with, from the gain lists
+/// a user gave (`--kp`, `--ki`; `scales_given`: `--gain-scales`): every experiment but
+/// [`GAIN_SWEEP`] takes at most one value of each and no scales; the gain sweep takes lists and
+/// sets its gains per grid point, so it gets `(None, None)` (each body's Table G.1 pair).
+///
+/// ```
+/// use control::experiment::single_gains;
+/// assert_eq!(single_gains("cartesian", &[2e-3], &[], false).unwrap(), (Some(2e-3), None));
+/// assert_eq!(single_gains("gain-sweep", &[1e-3, 2e-3], &[], true).unwrap(), (None, None));
+/// assert!(single_gains("joint", &[1e-3, 2e-3], &[], false).is_err());
+/// ```
+pub fn single_gains(
+    experiment: &str,
+    kp: &[f64],
+    ki: &[f64],
+    scales_given: bool,
+) -> Result<(Option<f64>, Option<f64>), ExperimentError> {
+    if experiment == GAIN_SWEEP {
+        return Ok((None, None));
+    }
+    for (field, values) in [("kp", kp), ("ki", ki)] {
+        if values.len() > 1 {
+            return Err(ExperimentError::invalid(
+                field,
+                format!("{experiment} takes one value (got {}); {GAIN_SWEEP} tries a list of gains", values.len()),
+            ));
+        }
+    }
+    if scales_given {
+        return Err(ExperimentError::invalid("gain_scales", format!("only {GAIN_SWEEP} takes it, not {experiment}")));
+    }
+    Ok((kp.first().copied(), ki.first().copied()))
+}
+
 /// The key part naming a gain pair, e.g. "kp=0.0015,ki=0.0004" (also a folder name, with `-`).
 pub fn gains_label(gains: PidGains) -> String {
     format!("kp={},ki={}", gains.kp, gains.ki)

@@ -34,7 +34,7 @@ pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach
 pub use family::ControllerFamily;
 pub use gain_sweep::{
     BodyGainSweep, GAIN_SWEEP, GainCondition, GainSweepOptions, GainSweepResult, GainValidation, gain_sweep,
-    gains_label,
+    gains_label, single_gains,
 };
 pub use pairing::MIN_PAIRS;
 pub use run::{
