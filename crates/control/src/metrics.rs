@@ -42,6 +42,9 @@ pub enum MetricsError {
     /// The frequency is not finite and positive.
     #[error("metrics: field `frequency_hz` must be finite and > 0, got {0}")]
     BadFrequency(f64),
+    /// The tip's height does not change over the force band: no stiffness to fit.
+    #[error("metrics: the tip's height is the same at every sample of the force band, no stiffness to fit")]
+    NoIndentation,
     /// The samples do not determine the sinusoid (e.g. all at the same phase).
     #[error("metrics: sinusoid fit is singular (samples do not resolve {frequency_hz} Hz)")]
     SingularFit {
@@ -220,6 +223,56 @@ fn check_series(t: &[f64], others: &[(&'static str, &[f64])]) -> Result<(), Metr
     Ok(())
 }
 
+/// The force band of [`contact_stiffness`], as shares of the target: from 0.4·F* (past the
+/// first touch, where a ball on a mesh meets one node or face after another and the force is
+/// far from linear) up to F*.
+pub const CONTACT_STIFFNESS_BAND: (f64, f64) = (0.4, 1.0);
+
+/// The vertical stiffness (N/m) of a contact while it is pressed in: minus the least-squares
+/// slope of `force` against the tip's `height` over the samples before `end_time` whose force
+/// lies in [`CONTACT_STIFFNESS_BAND`] of that sample's `target`.
+///
+/// Over an approach this is the stiffness the force loop meets: on a soft body it is the body's
+/// local stiffness under the tip (the issue's Test 3 trends depend on it), on a rigid one it is
+/// the contact solver's, far above any body's. It needs at least 3 samples in the band.
+///
+/// ```
+/// use control::metrics::contact_stiffness;
+/// // A 450 N/m spring pressed in 0.1 mm per 10 ms tick, target 2 N.
+/// let t: Vec<f64> = (0..60).map(|k| k as f64 * 0.01).collect();
+/// let height: Vec<f64> = (0..60).map(|k| -1e-4 * k as f64).collect();
+/// let force: Vec<f64> = height.iter().map(|z| -450.0 * z).collect();
+/// let k = contact_stiffness(&t, &height, &force, &vec![2.0; 60], 1.0).unwrap();
+/// assert!((k - 450.0).abs() < 1e-9);
+/// ```
+pub fn contact_stiffness(
+    t: &[f64],
+    height: &[f64],
+    force: &[f64],
+    target: &[f64],
+    end_time: f64,
+) -> Result<f64, MetricsError> {
+    check_series(t, &[("height", height), ("force", force), ("target", target)])?;
+    let (lo, hi) = CONTACT_STIFFNESS_BAND;
+    let end = t.partition_point(|&ti| ti < end_time);
+    let band: Vec<(f64, f64)> = (0..end)
+        .filter(|&i| (lo * target[i]..=hi * target[i]).contains(&force[i]))
+        .map(|i| (height[i], force[i]))
+        .collect();
+    if band.len() < 3 {
+        return Err(MetricsError::TooFewSamples { needed: 3, got: band.len() });
+    }
+    let n = band.len() as f64;
+    let (mean_z, mean_f) = band.iter().fold((0.0, 0.0), |(z, f), (bz, bf)| (z + bz / n, f + bf / n));
+    let (szz, szf) = band
+        .iter()
+        .fold((0.0, 0.0), |(zz, zf), (z, f)| (zz + (z - mean_z) * (z - mean_z), zf + (z - mean_z) * (f - mean_f)));
+    if szz == 0.0 {
+        return Err(MetricsError::NoIndentation);
+    }
+    Ok(-szf / szz)
+}
+
 /// Gaussian elimination with partial pivoting; `None` if (numerically) singular.
 fn solve3(mut m: [[f64; 3]; 3], mut v: [f64; 3]) -> Option<[f64; 3]> {
     let scale = m.iter().flatten().fold(0.0f64, |s, x| s.max(x.abs()));
@@ -255,6 +308,41 @@ mod tests {
 
     fn grid(n: usize, dt: f64) -> Vec<f64> {
         (0..n).map(|i| i as f64 * dt).collect()
+    }
+
+    #[test]
+    fn contact_stiffness_fits_only_the_pressing_in_band_before_end_time() {
+        // The tip descends to the surface at z = 0, then a 300 N/m spring pressed in 0.1 mm per tick
+        // until 2 N at t ≈ 1.07 s; after that a hold where the tip creeps down at constant force
+        // (a slope of 0 that must not count). The first touch is a stiffer 0–0.6 N ramp that the
+        // band leaves out.
+        let t = grid(200, 0.01);
+        let height: Vec<f64> = t.iter().map(|&ti| 0.005 - 1e-4 * (ti / 0.01)).collect();
+        let force: Vec<f64> = height
+            .iter()
+            .map(|&z| match -z {
+                d if d <= 0.0 => 0.0,
+                d if d < 1e-3 => 600.0 * d,
+                d => (0.6 + 300.0 * (d - 1e-3)).min(2.0),
+            })
+            .collect();
+        let target = vec![2.0; 200];
+        let end = t[force.iter().position(|&f| f >= 2.0).unwrap()];
+        let k = contact_stiffness(&t, &height, &force, &target, end).unwrap();
+        assert!((k - 300.0).abs() < 1e-6, "{k}");
+        // Without the end time the hold's flat samples at 2 N join the fit and pull it down.
+        assert!(contact_stiffness(&t, &height, &force, &target, f64::INFINITY).unwrap() < 250.0);
+    }
+
+    #[test]
+    fn contact_stiffness_needs_the_tip_to_move_and_samples_in_the_band() {
+        let t = grid(10, 0.01);
+        let target = vec![2.0; 10];
+        assert_eq!(contact_stiffness(&t, &[0.0; 10], &[1.0; 10], &target, 1.0), Err(MetricsError::NoIndentation));
+        assert_eq!(
+            contact_stiffness(&t, &[0.0; 10], &[0.1; 10], &target, 1.0),
+            Err(MetricsError::TooFewSamples { needed: 3, got: 0 })
+        );
     }
 
     #[test]

@@ -257,3 +257,50 @@ fn adaptive_law_takes_over_from_the_approach_without_a_sideways_jump() {
     assert!(run.safety.max_contact_force_n < 6.0, "contact force {} N", run.safety.max_contact_force_n);
     assert!(m.mean_abs_error < THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR, "mean |e| {} N", m.mean_abs_error);
 }
+
+/// Each run's approach measures the stiffness the probe meets while it presses in. Pose
+/// matching that pulls the hollow sponge harder towards its rest shape (kMT) makes it stiffer
+/// under the ball (10 runs in release: a median of 151, 356 and 826 N/m at kMT 0.0005, 0.005
+/// and 0.05), and the rigid cylinder, where only the contact solver gives way, is stiffer than
+/// either sponge by far.
+#[test]
+fn approach_measures_a_stiffer_contact_where_the_body_is_stiffer() {
+    let short = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+    let options =
+        StiffnessSweepOptions { sliding: short.clone(), k_lst: vec![], k_mt: vec![0.0005, 0.05], ..Default::default() };
+    let sweep = stiffness_sweep(&options, &|| {}).expect("the sweep runs");
+    let stiffness = |c: &SweepCondition| {
+        let k = c.runs[0].contact_stiffness_n_per_m.expect("the approach measured a stiffness");
+        assert_eq!(c.summary.median_contact_stiffness_n_per_m, Some(k), "one run: the median is that run's");
+        k
+    };
+    let (soft, stiff) = (stiffness(&sweep.conditions[0]), stiffness(&sweep.conditions[1]));
+    assert!(soft > 0.0 && stiff > 2.0 * soft, "kMT 0.0005: {soft} N/m, kMT 0.05: {stiff} N/m");
+    let cylinder = sliding(&[Body::Cylinder], &[Controller::ThesisCartesian], &short, &|| {}).expect("the run");
+    let rigid = cylinder[0].contact_stiffness_n_per_m.expect("the approach measured a stiffness");
+    assert!(rigid > 10.0 * stiff, "cylinder {rigid} N/m against the stiffer sponge's {stiff} N/m");
+    let json = serde_json::to_value(&sweep).expect("the sweep serializes");
+    assert_eq!(json["conditions"][1]["summary"]["median_contact_stiffness_N_per_m"], stiff);
+    assert_eq!(json["conditions"][1]["runs"][0]["contact_stiffness_N_per_m"], stiff);
+}
+
+/// The stiffness an approach measures is the body's, not the arm's: the force against the tip's
+/// own height does not depend on how stiff the insertion servo that pushes the tip is (10 runs
+/// in release on the hollow sponge at kMT 0.0005: a median of 150.3, 151 and 150.4 N/m with a
+/// 100, 200 and 400 N/m servo, while the mean |F − F*| was 0.030, 0.021 and 0.017 N).
+#[test]
+fn contact_stiffness_is_the_bodys_not_the_insertion_servos() {
+    let measured = |insertion_stiffness: f64| {
+        let mut short = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+        short.control.insertion_stiffness = insertion_stiffness;
+        let options = StiffnessSweepOptions { sliding: short, k_lst: vec![], k_mt: vec![0.0005], ..Default::default() };
+        let sweep = stiffness_sweep(&options, &|| {}).expect("the sweep runs");
+        sweep.conditions[0].runs[0].contact_stiffness_n_per_m.expect("the approach measured a stiffness")
+    };
+    let (soft_servo, stiff_servo) = (measured(100.0), measured(400.0));
+    // 2 %: the 10-run medians differ by 0.04 %; a stiffness the servo set would change fourfold.
+    assert!(
+        (soft_servo - stiff_servo).abs() < 0.02 * soft_servo,
+        "100 N/m servo: {soft_servo} N/m, 400 N/m servo: {stiff_servo} N/m"
+    );
+}

@@ -160,6 +160,7 @@ fn run_with_forces(forces: &[f64]) -> Run {
         frequency_hz: None,
         rows,
         approach_reached_s: Some(0.02),
+        contact_stiffness_n_per_m: None,
         metrics: None,
         raw_metrics: None,
         response: None,

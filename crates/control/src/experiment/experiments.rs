@@ -7,7 +7,7 @@ use super::scene::{ArmSetup, Body, build_scene_with, compliant_insertion_gains};
 use crate::adaptive::{AdaptiveConfig, AdaptiveForceLaw, RlsConfig};
 use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
-use crate::metrics::{frequency_response, tracking_metrics};
+use crate::metrics::{contact_stiffness, frequency_response, tracking_metrics};
 use crate::pid::{AntiWindup, IntegralForm, PidConfig};
 use crate::preview::{ContactDynamics, PreviewConfig, PreviewForceLaw, TargetPreview};
 use crate::trajectory::{LinearSegments, Trajectory};
@@ -326,6 +326,7 @@ fn new_run(job: &Job, experiment: &'static str, variation: String) -> Run {
         frequency_hz: None,
         rows: Vec::new(),
         approach_reached_s: None,
+        contact_stiffness_n_per_m: None,
         metrics: None,
         raw_metrics: None,
         response: None,
@@ -808,6 +809,8 @@ fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, 
         run.metrics = tracking_metrics(&t, &f, &target, start).ok();
         let raw: Vec<f64> = run.rows.iter().map(|r| r.f_raw).collect();
         run.raw_metrics = tracking_metrics(&t, &raw, &target, start).ok();
+        let height: Vec<f64> = run.rows.iter().map(|r| r.z_read).collect();
+        run.contact_stiffness_n_per_m = contact_stiffness(&t, &height, &raw, &target, start).ok();
         if let Some((frequency, fit_start)) = sinusoid {
             run.response = frequency_response(&t, &f, &target, frequency, fit_start).ok();
         }

@@ -281,6 +281,11 @@ pub struct Run {
     pub rows: Vec<Row>,
     /// Time (s) at which the approach reached its target, if it did.
     pub approach_reached_s: Option<f64>,
+    /// Vertical stiffness (N/m) the probe met while the approach pressed in
+    /// ([`crate::metrics::contact_stiffness`] of the raw force against the tip's height), if the
+    /// approach reached its target with the tip moving.
+    #[serde(rename = "contact_stiffness_N_per_m")]
+    pub contact_stiffness_n_per_m: Option<f64>,
     /// Metrics of the filtered force (`f_read`, the thesis's "force read") after the approach.
     pub metrics: Option<RunMetrics>,
     /// The same metrics of the unfiltered sensor force (`f_raw`): with an ideal sensor, the

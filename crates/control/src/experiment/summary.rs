@@ -4,6 +4,7 @@ use super::pairing::{Series, compare_series};
 use super::run::{Controller, Run};
 use super::scene::Body;
 use crate::pid::PidGains;
+use crate::stats::median;
 use serde::Serialize;
 
 /// Summary of the runs of one condition (experiment × body × controller [× frequency]).
@@ -52,6 +53,10 @@ pub struct ConditionSummary {
     pub max_contact_force_n: f64,
     /// Deepest ball bottom below the local surface over all runs, aborted ones included (m).
     pub max_penetration_m: f64,
+    /// Median over the runs whose approach measured one (aborted runs included: the approach
+    /// came first) of the contact stiffness met while pressing in (N/m).
+    #[serde(rename = "median_contact_stiffness_N_per_m")]
+    pub median_contact_stiffness_n_per_m: Option<f64>,
     /// Mean gain of the force response over completed runs (sinusoid only).
     pub gain: Option<f64>,
     /// Mean phase lag of the force response over completed runs (rad, sinusoid only).
@@ -154,6 +159,10 @@ pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
                 raw_mean_abs_error_n: mean(raw.iter().map(|m| m.mean_abs_error)),
                 max_contact_force_n: group.iter().map(|r| r.safety.max_contact_force_n).fold(0.0, f64::max),
                 max_penetration_m: group.iter().map(|r| r.safety.max_penetration_m).fold(0.0, f64::max),
+                median_contact_stiffness_n_per_m: median(
+                    &group.iter().filter_map(|r| r.contact_stiffness_n_per_m).collect::<Vec<_>>(),
+                )
+                .ok(),
                 gain: mean(responses.iter().map(|r| r.gain)),
                 phase_lag_rad: mean(responses.iter().map(|r| r.phase_lag_rad)),
                 force_limit_exceeded: group.iter().filter(|r| r.safety.force_limit_exceeded).count(),
@@ -236,6 +245,7 @@ mod tests {
             frequency_hz: None,
             rows: Vec::new(),
             approach_reached_s: Some(0.0),
+            contact_stiffness_n_per_m: Some(100.0 * (index + 1) as f64),
             metrics: Some(m.clone()),
             raw_metrics: Some(m),
             response: None,
@@ -260,6 +270,8 @@ mod tests {
         assert!((c.mean_abs_error_n.unwrap() - 0.2).abs() < 1e-15, "{:?}", c.mean_abs_error_n);
         assert!((c.rms_error_n.unwrap() - 0.05f64.sqrt()).abs() < 1e-15, "{:?}", c.rms_error_n);
         assert_eq!(c.max_abs_error_n, Some(0.3));
+        // The stiffness comes from the approach, which the aborted run 1 finished: 100, 200, 300.
+        assert_eq!(c.median_contact_stiffness_n_per_m, Some(200.0));
     }
 
     #[test]

@@ -58,6 +58,12 @@ fn with_direction(cell: String, c: Option<&Comparison>, a: Option<&str>, a_name:
     format!("{cell} ({lower} lower)")
 }
 
+/// The condition's median contact stiffness (N/m, whole numbers: a soft body's are in the
+/// hundreds, a rigid one's in the contact solver's 10⁵).
+fn stiffness(c: &ConditionSummary) -> String {
+    c.median_contact_stiffness_n_per_m.map_or_else(|| "—".to_string(), |k| format!("{k:.0}"))
+}
+
 fn safety(c: &ConditionSummary) -> String {
     format!("{}/{}/{}", c.aborted, c.penetrated, c.force_limit_exceeded)
 }
@@ -243,7 +249,10 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
          with the ball 2 mm above the settled top and the RCM {rcm} m above the lowest settled top \
          along the path, so the probe can follow the softest sponge down (2 N takes 10 cm of \
          indentation at kLST 0.008). An aborted run is an approach that did not reach 2 N within \
-         the insertion's reach, or a target out of reach while sliding.\n",
+         the insertion's reach, or a target out of reach while sliding. Contact stiffness (here and \
+         in Test 3.2) = median over the runs of minus the slope of the raw force against the tip's \
+         height while the approach pressed in from 0.8 to 2 N: the sponge's local stiffness under \
+         the ball.\n",
         rcm = crate::experiment::SURFACE_SPONGE_RCM_ABOVE
     );
     sweep_table(&mut s, &r.stiffness, "kLST", &THESIS_KLST, &THESIS_KLST_P);
@@ -374,15 +383,15 @@ fn thesis_files_mesh_section(s: &mut String, r: &Reproduction) {
 fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
     let _ = writeln!(
         s,
-        "| {what} | completed | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | time over {THESIS_REFINED_BOUND_N} N | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {what} | completed | mean \\|F − F*\\| (N) | max \\|F − F*\\| (N) | time over {THESIS_REFINED_BOUND_N} N | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | contact stiffness (N/m) | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for c in &sweep.conditions {
         let shares: Vec<f64> =
             c.runs.iter().filter(|r| is_completed(r)).filter_map(|r| share_above(r, THESIS_REFINED_BOUND_N)).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.value,
             completed(&c.summary),
             n(c.summary.mean_abs_error_n),
@@ -390,6 +399,7 @@ fn mesh_table(s: &mut String, sweep: &SweepResult, what: &str) {
             mean(&shares).map_or_else(|| "—".to_string(), |v| format!("{:.1} %", 100.0 * v)),
             n(mean(&c.summary.error_integral_ns)),
             p(c.mean_force_roughness_n),
+            stiffness(&c.summary),
             safety(&c.summary)
         );
     }
@@ -421,9 +431,9 @@ fn sweep_table(
 ) {
     let _ = writeln!(
         s,
-        "| {parameter} | completed | mean \\|F − F*\\| (N) | thesis | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | safety |"
+        "| {parameter} | completed | mean \\|F − F*\\| (N) | thesis | mean ∫\\|F − F*\\| dt (N·s) | RMS ΔF per tick (N) | contact stiffness (N/m) | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     let conditions: Vec<_> = sweep.conditions.iter().filter(|c| c.parameter == parameter).collect();
     let value_of = |v: &str| v.parse::<f64>().ok();
     for c in &conditions {
@@ -432,12 +442,13 @@ fn sweep_table(
             .map_or("—".to_string(), |(_, e)| format!("{e:.2}"));
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {t} | {} | {} | {} |",
+            "| {} | {} | {} | {t} | {} | {} | {} | {} |",
             c.value,
             completed(&c.summary),
             n(c.summary.mean_abs_error_n),
             n(mean(&c.summary.error_integral_ns)),
             p(c.mean_force_roughness_n),
+            stiffness(&c.summary),
             safety(&c.summary)
         );
     }
