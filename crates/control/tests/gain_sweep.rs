@@ -94,7 +94,12 @@ fn gain_sweep_rejects_a_law_without_pi_gains_and_a_repeated_gain() {
     let zero = error(GainSweepOptions { kp: vec![0.0], ki: vec![0.0], ..small_sweep(vec![]) });
     assert!(zero.contains("kp = ki = 0"), "{zero}");
     let nan = error(GainSweepOptions { scales: vec![f64::NAN], ..small_sweep(vec![]) });
-    assert!(nan.contains("'scales'"), "{nan}");
+    assert!(nan.contains("'gain_scales'"), "{nan}");
+    // A bad scale is named as itself, not as the out-of-range gain it would make, also where the
+    // CLI first counts the runs for its progress bar.
+    let negative = GainSweepOptions { scales: vec![1.0, -1.0], ..small_sweep(vec![]) };
+    let counted = negative.total_runs().unwrap_err().to_string();
+    assert!(counted.contains("'gain_scales'") && counted.contains("-1"), "{counted}");
 }
 
 /// Gains that only the insertion supervisor keeps under the force limit are not a tuning result:

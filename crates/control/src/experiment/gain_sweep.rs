@@ -66,12 +66,22 @@ impl GainSweepOptions {
     /// assert_eq!(pairs, [(1e-3, 0.4e-3), (3e-3, 0.4e-3), (1.5e-3, 0.4e-3)]);
     /// ```
     pub fn grid(&self, body: Body) -> Result<Vec<PidGains>, ExperimentError> {
+        // Checked here, before the scaled gains: a bad scale must be named, not the gain it made.
+        if self.scales.iter().any(|s| !(s.is_finite() && *s >= 0.0)) {
+            return Err(ExperimentError::invalid(
+                "gain_scales",
+                format!("every scale must be finite and >= 0, got {:?}", self.scales),
+            ));
+        }
         let table = body.thesis_body().pi_gains();
         let axis = |field: &'static str, values: &[f64], table_value: f64| -> Result<Vec<f64>, ExperimentError> {
             let values: Vec<f64> =
                 if values.is_empty() { self.scales.iter().map(|s| s * table_value).collect() } else { values.to_vec() };
             if values.is_empty() {
-                return Err(ExperimentError::invalid("scales", "need at least one scale where kp or ki is not given"));
+                return Err(ExperimentError::invalid(
+                    "gain_scales",
+                    "need at least one scale where kp or ki is not given",
+                ));
             }
             for (i, v) in values.iter().enumerate() {
                 if !(v.is_finite() && (0.0..=MAX_PI_GAIN).contains(v)) {
@@ -114,12 +124,6 @@ impl GainSweepOptions {
                      joint law, or the preview law",
                     self.controller.name()
                 ),
-            ));
-        }
-        if self.scales.iter().any(|s| !(s.is_finite() && *s >= 0.0)) {
-            return Err(ExperimentError::invalid(
-                "scales",
-                format!("every scale must be finite and >= 0, got {:?}", self.scales),
             ));
         }
         for &body in &self.bodies {
