@@ -131,6 +131,13 @@ fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
         assert_eq!(runs.len(), 1);
         assert!(runs.iter().all(|r| r["controller"] == "adaptive"), "{}", c["runs"]);
     }
+    // One run per condition: stderr names each condition and says why their comparison has no p.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    for c in conditions {
+        let key = c["summary"]["condition"].as_str().expect("condition key");
+        assert!(stderr.contains(&format!("probesim: {key}: 1/1 runs completed")), "{key} in: {stderr}");
+    }
+    assert!(stderr.contains(": no p value ("), "{stderr}");
 }
 
 /// `gain-sweep` writes every grid point's runs, the validation runs after them, a box plot, a
@@ -189,4 +196,61 @@ fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
         let png = std::fs::read(dir.join("sponge").join(figure)).expect("the box plot and heatmap are written");
         assert_eq!(png[..8], [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'], "{figure}");
     }
+}
+
+/// An experiment ends with a line per condition and per comparison on stderr, the numbers being
+/// those of `summary.json` (stdout stays the summary's path, for scripts).
+#[test]
+fn experiment_names_each_condition_and_comparison_on_stderr() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-stderr-lines");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .args(["experiment", "cartesian", "--body", "cylinder", "--runs", "6", "--segment-s", "0.5", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("the probesim binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let path = dir.join("cartesian/summary.json");
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), path.display().to_string());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("summary.json written")).expect("it parses");
+    let conditions = json["summary"]["conditions"].as_array().expect("conditions");
+    assert_eq!(conditions.len(), 2, "the Cartesian law and its joint baseline");
+    for c in conditions {
+        // At 0.5 s per segment the tip slides over the cylinder 12 times as fast as the thesis's and
+        // every run goes over 6 N (measured): the line says so.
+        let mut problems = String::new();
+        for (key, what) in [
+            ("aborted", "stopped early"),
+            ("force_limit_exceeded", "over the force limit"),
+            ("penetrated", "through the body"),
+        ] {
+            match c[key].as_u64().expect("a count") {
+                0 => {}
+                n => problems += &format!(", {n} {what}"),
+            }
+        }
+        let line = format!(
+            "probesim: {}: {}/{} runs completed, mean |F − F*| {:.4} N, max contact {:.2} N, contact stiffness {:.0} N/m{problems}",
+            c["condition"].as_str().expect("condition key"),
+            c["completed"],
+            c["runs"],
+            c["mean_abs_error_N"].as_f64().expect("a mean error"),
+            c["max_contact_force_N"].as_f64().expect("a contact force"),
+            c["median_contact_stiffness_N_per_m"].as_f64().expect("a contact stiffness"),
+        );
+        assert!(stderr.lines().any(|l| l == line), "expected '{line}' in: {stderr}");
+    }
+    let cmp = &json["summary"]["comparisons"][0];
+    let lower =
+        if cmp["median_difference_Ns"].as_f64().expect("a median difference") < 0.0 { &cmp["a"] } else { &cmp["b"] };
+    let line = format!(
+        "probesim: {} vs {}: p = {:.4} over 6 pairs (filtered force), {} lower",
+        cmp["a"].as_str().expect("a"),
+        cmp["b"].as_str().expect("b"),
+        cmp["p_value"].as_f64().expect("6 pairs give a p value"),
+        lower.as_str().expect("a key"),
+    );
+    assert!(stderr.lines().any(|l| l == line), "expected '{line}' in: {stderr}");
 }

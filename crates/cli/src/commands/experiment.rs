@@ -349,6 +349,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
+    super::experiment_lines::print(&summary.conditions, &summary.comparisons);
     writeln!(out, "{}", path.display())?;
     finish_recording(recording)
 }
@@ -432,6 +433,9 @@ fn run_sweep(
     };
     let text = json.and_then(|j| serde_json::to_string_pretty(&j)).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
+    for r in &results {
+        super::experiment_lines::print(r.conditions.iter().map(|c| &c.summary), &r.comparisons);
+    }
     writeln!(out, "{}", path.display())?;
     Ok(())
 }

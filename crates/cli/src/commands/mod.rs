@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod experiment;
 pub mod experiment_gain_sweep;
+mod experiment_lines;
 pub mod experiment_record;
 pub mod psm;
 pub mod reproduce;

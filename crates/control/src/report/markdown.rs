@@ -59,7 +59,7 @@ fn with_direction(cell: String, c: Option<&Comparison>, a: Option<&str>, a_name:
 }
 
 /// The condition's median contact stiffness (N/m, whole numbers: a soft body's are in the
-/// hundreds, a rigid one's in the contact solver's 10⁵).
+/// hundreds, a rigid one's in the contact solver's tens of thousands).
 fn stiffness(c: &ConditionSummary) -> String {
     c.median_contact_stiffness_n_per_m.map_or_else(|| "—".to_string(), |k| format!("{k:.0}"))
 }

@@ -1,0 +1,59 @@
+//! The human summary an experiment leaves on stderr once its `summary.json` is written: one line
+//! per condition and one per paired comparison, so a run in a terminal says what it found
+//! without opening the JSON (stdout stays the summary's path, for scripts).
+
+use control::experiment::{Comparison, ConditionSummary};
+
+/// `cartesian/sponge/cartesian: 10/10 runs completed, mean |F − F*| 0.0374 N, max contact 2.55 N,
+/// contact stiffness 450 N/m` (the parts a condition lacks are left out).
+pub(super) fn condition_line(c: &ConditionSummary) -> String {
+    let mut line = format!("{}: {}/{} runs completed", c.condition, c.completed, c.runs);
+    if let Some(e) = c.mean_abs_error_n {
+        line += &format!(", mean |F − F*| {e:.4} N");
+    }
+    line += &format!(", max contact {:.2} N", c.max_contact_force_n);
+    if let Some(k) = c.median_contact_stiffness_n_per_m {
+        line += &format!(", contact stiffness {k:.0} N/m");
+    }
+    let problems = [
+        (c.aborted, "stopped early"),
+        (c.force_limit_exceeded, "over the force limit"),
+        (c.penetrated, "through the body"),
+    ];
+    for (n, what) in problems.into_iter().filter(|(n, _)| *n > 0) {
+        line += &format!(", {n} {what}");
+    }
+    line
+}
+
+/// `cartesian/sponge/cartesian vs joint/sponge/joint: p = 0.0059 over 10 pairs, cartesian/sponge/cartesian
+/// lower` on the error integrals the comparison pairs, or why it has no p value.
+pub(super) fn comparison_line(c: &Comparison) -> String {
+    let head = format!("{} vs {}", c.a, c.b);
+    match (c.p_value, c.median_difference_ns) {
+        (Some(p), Some(d)) => {
+            let lower = if d < 0.0 {
+                c.a.as_str()
+            } else if d > 0.0 {
+                c.b.as_str()
+            } else {
+                "neither"
+            };
+            format!("{head}: p = {p:.4} over {} pairs ({} force), {lower} lower", c.pairs, c.force)
+        }
+        _ => format!("{head}: no p value ({})", c.note.as_deref().unwrap_or("too few pairs")),
+    }
+}
+
+/// Prints every condition's line, then every comparison's, on stderr.
+pub(super) fn print<'a>(
+    conditions: impl IntoIterator<Item = &'a ConditionSummary>,
+    comparisons: impl IntoIterator<Item = &'a Comparison>,
+) {
+    for c in conditions {
+        eprintln!("probesim: {}", condition_line(c));
+    }
+    for c in comparisons {
+        eprintln!("probesim: {}", comparison_line(c));
+    }
+}
