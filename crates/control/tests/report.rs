@@ -22,6 +22,28 @@ fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
     Some((be(16), be(20)))
 }
 
+/// Cells of a markdown table row: its unescaped `|`s less one (`\\|` is a pipe inside a cell).
+fn cells(row: &str) -> usize {
+    let bytes = row.as_bytes();
+    (0..bytes.len()).filter(|&i| bytes[i] == b'|' && (i == 0 || bytes[i - 1] != b'\\')).count().saturating_sub(1)
+}
+
+/// Every table of the report has as many cells in each row as in its header: a column added
+/// to a header and not to its rows (or the other way) shifts every value under the wrong heading.
+fn assert_tables_are_rectangular(md: &str) {
+    let mut header: Option<(&str, usize)> = None;
+    for line in md.lines() {
+        if !line.starts_with('|') {
+            header = None;
+            continue;
+        }
+        match header {
+            None => header = Some((line, cells(line))),
+            Some((head, n)) => assert_eq!(cells(line), n, "row '{line}' under header '{head}'"),
+        }
+    }
+}
+
 fn tiny() -> ReproduceOptions {
     ReproduceOptions {
         runs: 1,
@@ -46,6 +68,7 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
     let dir = out_dir("tiny-reproduce");
     let files = write_report(&dir, &r).expect("report writes");
     let md = std::fs::read_to_string(&files.report).expect("report.md readable");
+    assert_tables_are_rectangular(&md);
     for heading in [
         "## Tests 1 and 2.1: sliding at 2 N",
         "## Test 2.2: sinusoidal target",

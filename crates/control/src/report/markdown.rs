@@ -79,12 +79,13 @@ fn sliding_row(s: &mut String, label: &str, t: &ThesisSliding, summary: &Summary
     };
     let _ = writeln!(
         s,
-        "| {label} | {} | {:.3} | {} | {:.3} | {} | {} / {} |",
+        "| {label} | {} | {:.3} | {} | {:.3} | {} | {} | {} / {} |",
         n(cart.and_then(|c| c.mean_abs_error_n)),
         t.cartesian_n,
         n(joint.and_then(|c| c.mean_abs_error_n)),
         t.joint_n,
         with_direction(p_cell(cmp), cmp, cart.map(|c| c.condition.as_str()), "Cartesian", "joint"),
+        cart.or(joint).map_or("—".into(), stiffness),
         cart.map_or("—".into(), safety),
         joint.map_or("—".into(), safety),
     );
@@ -166,9 +167,9 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     let _ = writeln!(s, "## Tests 1 and 2.1: sliding at 2 N (mean \\|F − F*\\|, N)\n");
     let _ = writeln!(
         s,
-        "| body | Cartesian (ours) | Cartesian (thesis) | joint (ours) | joint (thesis) | p Cartesian vs joint | safety C / J |"
+        "| body | Cartesian (ours) | Cartesian (thesis) | joint (ours) | joint (thesis) | p Cartesian vs joint | contact stiffness (N/m) | safety C / J |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for t in &THESIS_SLIDING {
         let Some(body) = Body::parse(t.body) else { continue };
         sliding_row(&mut s, t.body, t, &sliding, body);
