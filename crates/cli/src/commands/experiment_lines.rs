@@ -26,20 +26,22 @@ pub(super) fn condition_line(c: &ConditionSummary) -> String {
     line
 }
 
-/// `cartesian/sponge/cartesian vs joint/sponge/joint: p = 0.0059 over 10 pairs, cartesian/sponge/cartesian
-/// lower` on the error integrals the comparison pairs, or why it has no p value.
+/// `cartesian/sponge/cartesian vs joint/sponge/joint: p = 0.0059 over 10 pairs (filtered force),
+/// cartesian/sponge/cartesian lower` on the error integrals the comparison pairs, or why it has
+/// no p value.
 pub(super) fn comparison_line(c: &Comparison) -> String {
     let head = format!("{} vs {}", c.a, c.b);
     match (c.p_value, c.median_difference_ns) {
         (Some(p), Some(d)) => {
-            let lower = if d < 0.0 {
-                c.a.as_str()
+            // A zero median difference points neither way.
+            let direction = if d < 0.0 {
+                format!("{} lower", c.a)
             } else if d > 0.0 {
-                c.b.as_str()
+                format!("{} lower", c.b)
             } else {
-                "neither"
+                "no median difference".to_string()
             };
-            format!("{head}: p = {p:.4} over {} pairs ({} force), {lower} lower", c.pairs, c.force)
+            format!("{head}: p = {p:.4} over {} pairs ({} force), {direction}", c.pairs, c.force)
         }
         _ => format!("{head}: no p value ({})", c.note.as_deref().unwrap_or("too few pairs")),
     }
@@ -55,5 +57,34 @@ pub(super) fn print<'a>(
     }
     for c in comparisons {
         eprintln!("probesim: {}", comparison_line(c));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn comparison(median_difference_ns: Option<f64>, p_value: Option<f64>, note: Option<&str>) -> Comparison {
+        Comparison {
+            a: "a".into(),
+            b: "b".into(),
+            force: "raw",
+            median_difference_ns,
+            p_value,
+            pairs: 6,
+            note: note.map(Into::into),
+        }
+    }
+
+    #[test]
+    fn a_comparison_line_names_the_lower_condition_or_why_there_is_no_p() {
+        let line = |d, p, note| comparison_line(&comparison(d, p, note));
+        assert_eq!(line(Some(-0.1), Some(0.03125), None), "a vs b: p = 0.0312 over 6 pairs (raw force), a lower");
+        assert_eq!(line(Some(0.1), Some(0.5), None), "a vs b: p = 0.5000 over 6 pairs (raw force), b lower");
+        assert_eq!(
+            line(Some(0.0), Some(1.0), None),
+            "a vs b: p = 1.0000 over 6 pairs (raw force), no median difference"
+        );
+        assert_eq!(line(None, None, Some("5 pairs, need 6")), "a vs b: no p value (5 pairs, need 6)");
     }
 }
