@@ -20,6 +20,24 @@ fn assert_usage_error_before_output(args: &[&str], dir: &Path, expected: &[&str]
     assert!(!dir.exists(), "{args:?} wrote output before failing");
 }
 
+/// Runs `probesim experiment ARGS --out DIR`, checks that it succeeds and prints only
+/// `DIR/<summary>` on stdout, and returns that summary.json, parsed, with the stderr.
+fn run_experiment(args: &[&str], dir: &Path, summary: &str) -> (serde_json::Value, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
+        .arg("experiment")
+        .args(args)
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .expect("the probesim binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    let path = dir.join(summary);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), path.display().to_string());
+    let text = std::fs::read_to_string(&path).expect("summary.json written");
+    (serde_json::from_str(&text).expect("summary.json parses"), stderr)
+}
+
 #[test]
 fn bad_gains_filter_and_servo_are_usage_errors_before_any_output() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-bad-gains");
@@ -113,16 +131,23 @@ fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
     };
     let (a, b) = (lattice(5), lattice(6));
     let out_dir = tmp.join("out");
-    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-        .args(["experiment", "mesh-sweep", "--controller", "adaptive", "--runs", "1", "--segment-s", "0.5"])
-        .args(["--sponge-file", &a, "--sponge-file", &b, "--out"])
-        .arg(&out_dir)
-        .output()
-        .expect("the probesim binary runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let path = out_dir.join("mesh-sweep/summary.json");
-    let text = std::fs::read_to_string(&path).expect("summary.json written");
-    let json: serde_json::Value = serde_json::from_str(&text).expect("summary.json parses");
+    let (json, stderr) = run_experiment(
+        &[
+            "mesh-sweep",
+            "--controller",
+            "adaptive",
+            "--runs",
+            "1",
+            "--segment-s",
+            "0.5",
+            "--sponge-file",
+            &a,
+            "--sponge-file",
+            &b,
+        ],
+        &out_dir,
+        "mesh-sweep/summary.json",
+    );
     assert_eq!(json["controller"], "adaptive");
     let conditions = json["conditions"].as_array().expect("conditions");
     assert_eq!(conditions.len(), 2);
@@ -132,7 +157,6 @@ fn sweep_with_controller_adaptive_runs_the_adaptive_law_in_every_condition() {
         assert!(runs.iter().all(|r| r["controller"] == "adaptive"), "{}", c["runs"]);
     }
     // One run per condition: stderr names each condition and says why their comparison has no p.
-    let stderr = String::from_utf8_lossy(&out.stderr);
     for c in conditions {
         let key = c["summary"]["condition"].as_str().expect("condition key");
         assert!(stderr.contains(&format!("probesim: {key}: 1/1 runs completed")), "{key} in: {stderr}");
@@ -158,19 +182,26 @@ fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
         all.extend_from_slice(args);
         assert_usage_error_before_output(&all, &tmp, &[expected]);
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-        .args(["experiment", "gain-sweep", "--body", "sponge", "--runs", "2", "--segment-s", "0.5"])
-        .args(["--kp", "0.75e-3", "--kp", "3e-3", "--gain-scales", "1", "--out"])
-        .arg(&tmp)
-        .output()
-        .expect("the probesim binary runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+    let (json, stderr) = run_experiment(
+        &[
+            "gain-sweep",
+            "--body",
+            "sponge",
+            "--runs",
+            "2",
+            "--segment-s",
+            "0.5",
+            "--kp",
+            "0.75e-3",
+            "--kp",
+            "3e-3",
+            "--gain-scales",
+            "1",
+        ],
+        &tmp,
+        "gain-sweep/summary.json",
+    );
     let dir = tmp.join("gain-sweep");
-    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), dir.join("summary.json").display().to_string());
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json written"))
-            .expect("summary.json parses");
     let sponge = &json["gain_sweep"]["bodies"][0];
     let conditions = sponge["conditions"].as_array().expect("conditions");
     // 0.75e-3 and 3e-3 at Table G.1's ki, then Table G.1's own pair.
@@ -204,17 +235,11 @@ fn gain_sweep_writes_each_grid_point_the_validation_and_a_box_plot() {
 fn experiment_names_each_condition_and_comparison_on_stderr() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-stderr-lines");
     let _ = std::fs::remove_dir_all(&dir);
-    let out = Command::new(env!("CARGO_BIN_EXE_probesim"))
-        .args(["experiment", "cartesian", "--body", "cylinder", "--runs", "6", "--segment-s", "0.5", "--out"])
-        .arg(&dir)
-        .output()
-        .expect("the probesim binary runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    let path = dir.join("cartesian/summary.json");
-    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), path.display().to_string());
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("summary.json written")).expect("it parses");
+    let (json, stderr) = run_experiment(
+        &["cartesian", "--body", "cylinder", "--runs", "6", "--segment-s", "0.5"],
+        &dir,
+        "cartesian/summary.json",
+    );
     let conditions = json["summary"]["conditions"].as_array().expect("conditions");
     assert_eq!(conditions.len(), 2, "the Cartesian law and its joint baseline");
     for c in conditions {
