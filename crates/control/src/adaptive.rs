@@ -1,24 +1,33 @@
-//! Beyond the thesis: a force law whose PI gains are scheduled on an online estimate of the
-//! contact stiffness, so the closed-loop bandwidth does not depend on the body touched.
+//! Beyond the thesis: the thesis's hybrid force law with its PI gains scheduled on an online
+//! estimate of the contact stiffness, each pair designed on a model of the insertion and the
+//! contact ([`crate::pi_design`]).
 //!
-//! # Derivation
-//! With the hybrid structure `x_des = x_read + u` and a position loop that tracks within a
-//! tick, the press coordinate obeys `x[k+1] = x[k] + u[k]`, and a contact of stiffness `k`
-//! gives `F[k+1] = F[k] + k·u[k]`. With the per-tick PI `u = kp·e + ki·Σe` (`e = F* − F`,
-//! constant F*), the error obeys
-//! `e[k+1] = e[k] − K_p e[k] − K_i Σ_{j≤k} e[j]` with dimensionless loop gains
-//! `K_p = k·kp`, `K_i = k·ki`, i.e. the characteristic polynomial
-//! `z² + (K_p + K_i − 2) z + (1 − K_p)`.
-//! Placing a double pole at `r = exp(−ω dt)` (`ω = 2π f_bw`, the desired closed-loop
-//! bandwidth) means matching `(z − r)²`:
+//! # Why the stiffness
+//! The law commands `x_read + u` every tick, so the compliant insertion turns `u` into a force
+//! K·u that the contact takes up with the lag `c/k` of its stiffness k (see
+//! [`crate::pi_design`]). One pair of gains cannot suit a rigid body and a soft one: Table
+//! G.1's differ per body, and on Test 3.1's sponges, whose stiffness under the ball spans
+//! 30–4000 N/m, one pair is either sluggish on the soft ones or unstable on the stiff ones.
 //!
-//! `K_p = 1 − r²`, `K_i = (1 − r)²`, hence `kp = (1 − r²)/k̂`, `ki = (1 − r)²/k̂`.
+//! # The law
+//! * k̂: the contact stiffness the run's own approach measured as it pressed into the body at
+//!   rest ([`crate::metrics::contact_stiffness`], handed to
+//!   [`AdaptiveForceLaw::set_contact_stiffness`]);
+//! * `(kp, ki)` = the MIGO design (largest ki at a maximum sensitivity ≤ `M_s`) for k̂, from a
+//!   [`GainSchedule`] of designs 8 per decade of stiffness, interpolated in log k and each
+//!   computed the first time it is needed;
+//! * `commanded = read + direction·(kp·e + I)`, `I ← I + ki·e`, the integral kept in position
+//!   units so that a change of gains does not move the command (bumpless), and handed over from
+//!   the approach as the thesis law's is.
 //!
-//! For `ω dt ≪ 1` this is `kp ≈ 2ω dt/k̂`, `ki ≈ (ω dt)²/k̂`. Because only the products
-//! `k·kp`, `k·ki` enter, scheduling on `k̂` keeps the poles, and so the bandwidth, fixed.
-//!
-//! Feed-forward for moving targets: the change of force the target asks for in one tick is
-//! `Ḟ*·dt`, which a contact of stiffness `k̂` produces with `Δx_ff = Ḟ*·dt/k̂`.
+//! Why not recursive least squares while the law runs: in closed loop the estimate is biased
+//! low, because holding the force the tip follows the surface, so `Δx` is large where `ΔF` is
+//! small (a 450 N/m contact under a surface undulating ±1 mm at 0.5 Hz read 42 N/m, simulated
+//! on the model's plant). And the approach's per-tick increments are too small for it: on the
+//! lattice sponge the tip moves 0.03 mm per 0.1 mm of command, under the 0.1 mm excitation a
+//! noisy sensor needs, so it kept its stiff prior, whose gains ring on the sponge (1.3 N mean
+//! error, 8.6 N peaks, 2026-12-22). A straight-line fit of force against height over the
+//! approach's 0.4–1.0 F* averages the noise over the whole press instead.
 //!
 //! # Estimator
 //! Scalar recursive least squares with exponential forgetting λ on increments
@@ -29,6 +38,8 @@
 //! zero and the gains to infinity); k̂ is clamped to configured bounds.
 
 use crate::force_law::{ForceLaw, ForceLawInput};
+use crate::pi_design::{InsertionContactModel, PiDesignError};
+use crate::pid::{PidError, PidGains};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -180,97 +191,198 @@ impl StiffnessEstimator {
 }
 
 /// Configuration of the [`AdaptiveForceLaw`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AdaptiveConfig {
-    /// Control period (s).
-    pub dt: f64,
-    /// Desired closed-loop bandwidth f_bw (Hz), below the Nyquist rate 1/(2 dt).
-    pub bandwidth_hz: f64,
     /// +1 or −1: sign of the coordinate change that increases the force.
     pub press_direction: f64,
-    /// Add the target-rate feed-forward `Ḟ*·dt/k̂`.
-    pub feed_forward: bool,
-    /// Optional limit on |x_des − x_read| per tick (m); the integral does not wind up
-    /// against it (conditional integration).
+    /// The insertion, filter and delay the gains are designed on.
+    pub model: InsertionContactModel,
+    /// Largest maximum sensitivity `M_s` a designed loop may have (> 1); 2 is the usual
+    /// robust choice (gain margin ≥ 2, phase margin ≥ 29°).
+    pub max_sensitivity: f64,
+    /// Stiffness (N/m) the gains are designed for until one is set.
+    pub initial_stiffness: f64,
+    /// Range of stiffness (N/m) the schedule covers; outside it the gains are its ends'.
+    pub stiffness_range: (f64, f64),
+    /// Largest change per tick of the correction `command − read` (m), or `None`; the
+    /// integral does not wind up against it (conditional integration). The correction itself
+    /// holds the servo's deflection (1 cm at 2 N on 200 N/m), so the bound is on its rate.
     pub max_step: Option<f64>,
-    /// Stiffness estimator settings.
-    pub estimator: RlsConfig,
 }
 
-/// Stiffness-scheduled PI with optional feed-forward (see the module documentation).
+/// MIGO designs over the contact stiffness, [`SCHEDULE_PER_DECADE`] per decade from the
+/// estimator's lower bound to its upper one, each designed when first needed.
+#[derive(Debug, Clone)]
+pub struct GainSchedule {
+    model: InsertionContactModel,
+    max_sensitivity: f64,
+    min_stiffness: f64,
+    designs: Vec<Option<PidGains>>,
+}
+
+/// Designs per decade of stiffness in a [`GainSchedule`]: neighbouring designs differ by a
+/// factor 1.33 in k, over which the MIGO gains change by at most a few tens of percent.
+pub const SCHEDULE_PER_DECADE: f64 = 8.0;
+
+impl GainSchedule {
+    /// A schedule for stiffnesses in `[min_stiffness, max_stiffness]` (N/m).
+    pub fn new(
+        model: InsertionContactModel,
+        max_sensitivity: f64,
+        min_stiffness: f64,
+        max_stiffness: f64,
+    ) -> Result<Self, AdaptiveError> {
+        model.validate().map_err(|e| match e {
+            PiDesignError::BadValue { field, requirement, value } => {
+                AdaptiveError::BadValue { field, requirement, value }
+            }
+        })?;
+        let ms = max_sensitivity;
+        check("max_sensitivity", "finite and > 1", ms, ms.is_finite() && ms > 1.0)?;
+        check("min_stiffness", "finite and > 0", min_stiffness, min_stiffness.is_finite() && min_stiffness > 0.0)?;
+        let ok = max_stiffness.is_finite() && max_stiffness >= min_stiffness;
+        check("max_stiffness", "finite and >= min_stiffness", max_stiffness, ok)?;
+        let count = ((max_stiffness / min_stiffness).log10() * SCHEDULE_PER_DECADE).ceil() as usize + 1;
+        let mut schedule = Self { model, max_sensitivity, min_stiffness, designs: vec![None; count] };
+        // A model with no stabilizing PI at all fails here rather than in the loop.
+        if schedule.design(0).ki <= 0.0 {
+            return Err(AdaptiveError::BadValue {
+                field: "model",
+                requirement: "a plant that some PI stabilizes",
+                value: min_stiffness,
+            });
+        }
+        Ok(schedule)
+    }
+
+    /// The stiffness (N/m) of design `i`.
+    pub fn stiffness_of(&self, i: usize) -> f64 {
+        self.min_stiffness * 10f64.powf(i as f64 / SCHEDULE_PER_DECADE)
+    }
+
+    fn design(&mut self, i: usize) -> PidGains {
+        if let Some(gains) = self.designs[i] {
+            return gains;
+        }
+        let k = self.stiffness_of(i);
+        // Without a feasible design (none seen on these plants) the loop gets no correction
+        // rather than gains the model calls unstable.
+        let gains = self.model.migo(k, self.max_sensitivity).unwrap_or(PidGains::pi(0.0, 0.0));
+        self.designs[i] = Some(gains);
+        gains
+    }
+
+    /// The gains for stiffness `k` (N/m): the two nearest designs interpolated in log k,
+    /// clamped to the schedule's ends.
+    pub fn gains(&mut self, k: f64) -> PidGains {
+        let last = self.designs.len() - 1;
+        let x = ((k / self.min_stiffness).log10() * SCHEDULE_PER_DECADE).clamp(0.0, last as f64);
+        let i = (x.floor() as usize).min(last.saturating_sub(1));
+        if last == 0 {
+            return self.design(0);
+        }
+        let (lo, hi) = (self.design(i), self.design(i + 1));
+        let w = x - i as f64;
+        PidGains::pi(lo.kp + w * (hi.kp - lo.kp), lo.ki + w * (hi.ki - lo.ki))
+    }
+}
+
+/// The stiffness-scheduled hybrid force law (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct AdaptiveForceLaw {
-    config: AdaptiveConfig,
-    estimator: StiffnessEstimator,
+    press_direction: f64,
+    schedule: GainSchedule,
+    initial_stiffness: f64,
+    stiffness: f64,
     /// Integral term in position units, so gain changes are bumpless.
     integral: f64,
-    loop_kp: f64,
-    loop_ki: f64,
+    gains: PidGains,
+    max_step: Option<f64>,
+    /// The last correction (m), what [`AdaptiveConfig::max_step`] bounds the change from.
+    correction: f64,
 }
 
 impl AdaptiveForceLaw {
-    /// Validates `config` and builds the law.
+    /// Validates `config` and builds the law (designing the gains for the initial stiffness).
     pub fn new(config: AdaptiveConfig) -> Result<Self, AdaptiveError> {
-        let dt = config.dt;
-        check("dt", "finite and > 0", dt, dt.is_finite() && dt > 0.0)?;
-        let f = config.bandwidth_hz;
-        check("bandwidth_hz", "in (0, 1/(2 dt))", f, f > 0.0 && f < 0.5 / dt)?;
         let d = config.press_direction;
         check("press_direction", "±1", d, d == 1.0 || d == -1.0)?;
+        let k = config.initial_stiffness;
+        check("initial_stiffness", "finite and > 0", k, k.is_finite() && k > 0.0)?;
         if let Some(m) = config.max_step {
             check("max_step", "finite and > 0", m, m.is_finite() && m > 0.0)?;
         }
-        let estimator = StiffnessEstimator::new(config.estimator.clone())?;
-        let r = (-2.0 * std::f64::consts::PI * f * dt).exp();
-        Ok(Self { loop_kp: 1.0 - r * r, loop_ki: (1.0 - r) * (1.0 - r), config, estimator, integral: 0.0 })
+        let (lo, hi) = config.stiffness_range;
+        let mut schedule = GainSchedule::new(config.model, config.max_sensitivity, lo, hi)?;
+        let gains = schedule.gains(k);
+        let max_step = config.max_step;
+        Ok(Self {
+            press_direction: d,
+            schedule,
+            initial_stiffness: k,
+            stiffness: k,
+            integral: 0.0,
+            gains,
+            max_step,
+            correction: 0.0,
+        })
     }
 
-    /// The stiffness estimator.
-    pub fn estimator(&self) -> &StiffnessEstimator {
-        &self.estimator
+    /// Schedules the gains on a new contact stiffness `k` (N/m); the command does not jump.
+    pub fn set_contact_stiffness(&mut self, k: f64) -> Result<(), AdaptiveError> {
+        check("contact stiffness", "finite and > 0", k, k.is_finite() && k > 0.0)?;
+        self.stiffness = k;
+        self.gains = self.schedule.gains(k);
+        Ok(())
     }
 
-    /// Dimensionless loop gains `(K_p, K_i) = (1 − r², (1 − r)²)`.
-    pub fn loop_gains(&self) -> (f64, f64) {
-        (self.loop_kp, self.loop_ki)
+    /// The stiffness (N/m) the gains are scheduled on.
+    pub fn contact_stiffness(&self) -> f64 {
+        self.stiffness
     }
 
-    /// Scheduled `(kp, ki)` (m/N per tick) for the current estimate.
-    pub fn scheduled_gains(&self) -> (f64, f64) {
-        let k = self.estimator.stiffness();
-        (self.loop_kp / k, self.loop_ki / k)
+    /// The gains (m/N per tick) in use.
+    pub fn gains(&self) -> PidGains {
+        self.gains
     }
 }
 
 impl ForceLaw for AdaptiveForceLaw {
     fn command(&mut self, input: &ForceLawInput) -> f64 {
-        let direction = self.config.press_direction;
-        self.estimator.observe(direction * input.read_coordinate, input.measured_force);
-        let (kp, ki) = self.scheduled_gains();
         let error = input.target_force - input.measured_force;
-        let feed_forward = if self.config.feed_forward {
-            input.target_force_rate * self.config.dt / self.estimator.stiffness()
-        } else {
-            0.0
-        };
-        let integral = self.integral + ki * error;
-        let mut step = kp * error + integral + feed_forward;
-        match self.config.max_step {
-            Some(limit) if step.abs() > limit => {
+        let integral = self.integral + self.gains.ki * error;
+        let mut correction = self.gains.kp * error + integral;
+        let change = correction - self.correction;
+        match self.max_step {
+            Some(limit) if change.abs() > limit => {
                 // Keep the previous integral if this increment pushes further out.
-                if (integral - self.integral) * step <= 0.0 {
+                if (integral - self.integral) * change <= 0.0 {
                     self.integral = integral;
                 }
-                step = step.clamp(-limit, limit);
+                correction = self.correction + change.clamp(-limit, limit);
             }
             _ => self.integral = integral,
         }
-        input.read_coordinate + direction * step
+        self.correction = correction;
+        input.read_coordinate + self.press_direction * correction
     }
 
     fn reset(&mut self) {
         self.integral = 0.0;
-        self.estimator.reset();
+        self.correction = 0.0;
+        self.stiffness = self.initial_stiffness;
+        self.gains = self.schedule.gains(self.initial_stiffness);
+    }
+
+    /// As the thesis law: the integral starts holding `commanded − read`, the servo's
+    /// deflection, so the first command continues the approach's.
+    fn hand_over(&mut self, read: f64, commanded: f64) -> Result<(), PidError> {
+        if !(read.is_finite() && commanded.is_finite()) {
+            return Err(PidError::BadValue { field: "integral", extra: "", value: commanded - read });
+        }
+        self.integral = self.press_direction * (commanded - read);
+        self.correction = self.integral;
+        Ok(())
     }
 }
 
@@ -281,8 +393,7 @@ fn check(field: &'static str, requirement: &'static str, value: f64, ok: bool) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::force_law::{HybridForceLaw, ThesisBody};
-    use crate::trajectory::{Sinusoid, Trajectory};
+    use crate::metrics::contact_stiffness;
 
     /// SplitMix64 + Box–Muller: deterministic Gaussian noise without a dependency.
     struct Noise(u64);
@@ -311,9 +422,15 @@ mod tests {
             StiffnessEstimator::new(rls),
             Err(AdaptiveError::BadValue { field: "initial_stiffness", .. })
         ));
-        let mut cfg = config(100.0, true);
-        cfg.bandwidth_hz = 60.0; // above Nyquist at 100 Hz
-        assert!(AdaptiveForceLaw::new(cfg).is_err());
+        let mut cfg = config(100.0);
+        cfg.max_sensitivity = 1.0; // |S| ≤ 1 everywhere is impossible (Bode)
+        assert!(matches!(AdaptiveForceLaw::new(cfg), Err(AdaptiveError::BadValue { field: "max_sensitivity", .. })));
+        let mut cfg = config(100.0);
+        cfg.model.filter_window = 0;
+        assert!(matches!(AdaptiveForceLaw::new(cfg), Err(AdaptiveError::BadValue { field: "filter_window", .. })));
+        let mut law = AdaptiveForceLaw::new(config(100.0)).unwrap();
+        assert!(law.set_contact_stiffness(f64::NAN).is_err() && law.set_contact_stiffness(-1.0).is_err());
+        assert_eq!(law.contact_stiffness(), 100.0);
     }
 
     #[test]
@@ -355,103 +472,145 @@ mod tests {
         assert_eq!(est.stiffness(), 300.0);
     }
 
-    #[test]
-    fn scheduled_gains_place_double_pole() {
-        let law = AdaptiveForceLaw::new(config(500.0, false)).unwrap();
-        let (kp_loop, ki_loop) = law.loop_gains();
-        let r = (-2.0 * std::f64::consts::PI * 10.0 * 0.01f64).exp();
-        // (z − r)² = z² + (K_p + K_i − 2) z + (1 − K_p).
-        assert!((kp_loop + ki_loop - 2.0 + 2.0 * r).abs() < 1e-15);
-        assert!((1.0 - kp_loop - r * r).abs() < 1e-15);
-        let (kp, ki) = law.scheduled_gains();
-        assert!((kp * 500.0 - kp_loop).abs() < 1e-15 && (ki * 500.0 - ki_loop).abs() < 1e-15);
-    }
-
-    fn config(initial_stiffness: f64, feed_forward: bool) -> AdaptiveConfig {
+    fn config(initial_stiffness: f64) -> AdaptiveConfig {
         AdaptiveConfig {
-            dt: 0.01,
-            bandwidth_hz: 10.0,
             press_direction: 1.0,
-            feed_forward,
+            model: insertion(),
+            max_sensitivity: 2.0,
+            initial_stiffness,
+            stiffness_range: (30.0, 1.0e5),
             max_step: None,
-            estimator: RlsConfig::with_initial_stiffness(initial_stiffness),
         }
     }
 
-    /// Scalar plant: position loop with first-order lag `x += β (x_des − x)` per tick,
-    /// contact `F = k·max(0, x)` plus Gaussian noise; 5 Hz sinusoidal target 2 ± 0.5 N.
-    /// Returns the RMS force error after the first 2 s (estimator and loop transients).
-    fn track_sinusoid(law: &mut dyn ForceLaw, k: f64) -> f64 {
-        let dt = 0.01;
-        let beta = 0.7;
-        let target = Sinusoid::new(2.0, 0.5, 5.0, 0.0).unwrap();
-        let mut noise = Noise(42);
-        let mut x = 2.0 / k;
-        let (mut sum_sq, mut count) = (0.0, 0);
-        for i in 0..600 {
-            let t = i as f64 * dt;
-            let force = k * x.max(0.0) + noise.gaussian(0.005);
-            let input = ForceLawInput {
-                target_force: target.sample(t),
-                target_force_rate: target.rate(t),
-                measured_force: force,
-                read_coordinate: x,
-            };
-            let x_des = law.command(&input);
-            if t >= 2.0 {
-                let e = input.target_force - force;
-                sum_sq += if e.is_finite() { e * e } else { f64::INFINITY };
+    use crate::pi_design::tests::insertion;
+
+    #[test]
+    fn schedule_interpolates_between_designs_and_clamps_at_its_ends() {
+        let mut schedule = GainSchedule::new(insertion(), 2.0, 30.0, 1.0e5).unwrap();
+        let (k0, k1) = (schedule.stiffness_of(8), schedule.stiffness_of(9));
+        assert!((k0 - 300.0).abs() < 1e-9 && (k1 / k0 - 10f64.powf(1.0 / 8.0)).abs() < 1e-12);
+        let (a, b) = (schedule.gains(k0), schedule.gains(k1));
+        let mid = schedule.gains((k0 * k1).sqrt());
+        assert!((mid.kp - 0.5 * (a.kp + b.kp)).abs() < 1e-15 && (mid.ki - 0.5 * (a.ki + b.ki)).abs() < 1e-15);
+        assert_eq!(schedule.gains(1.0), schedule.gains(30.0));
+        // The last design lies at or above the upper bound; past it the gains stay.
+        assert_eq!(schedule.gains(1.0e9), schedule.gains(1.0e12));
+    }
+
+    /// Bumpless scheduling: with zero error, a new stiffness changes the gains but not the
+    /// command; a reset goes back to the initial stiffness's gains.
+    #[test]
+    fn new_stiffness_changes_the_gains_but_not_the_command() {
+        let mut law = AdaptiveForceLaw::new(config(1.0e4)).unwrap();
+        law.hand_over(0.010, 0.020).unwrap();
+        let hold =
+            ForceLawInput { target_force: 2.0, target_force_rate: 0.0, measured_force: 2.0, read_coordinate: 0.010 };
+        let before = (law.command(&hold), law.gains());
+        law.set_contact_stiffness(160.0).unwrap();
+        let after = (law.command(&hold), law.gains());
+        assert_eq!((before.0, after.0), (0.020, 0.020));
+        // The soft contact lags the command: MIGO trades integral gain for margin.
+        assert!(after.1.ki < 0.5 * before.1.ki, "{:?} -> {:?}", before.1, after.1);
+        law.reset();
+        assert_eq!((law.contact_stiffness(), law.gains()), (1.0e4, before.1));
+    }
+
+    /// The step bound limits how fast the correction moves, not the deflection it holds: taken
+    /// over at 1 cm, a 1 N dip moves the command by at most the bound per tick, and the
+    /// integral does not wind up while it is held.
+    #[test]
+    fn step_bound_limits_the_corrections_rate_not_its_size() {
+        let mut law = AdaptiveForceLaw::new(AdaptiveConfig { max_step: Some(1.0e-3), ..config(32.0) }).unwrap();
+        law.hand_over(0.0, 0.010).unwrap();
+        let at = |force| ForceLawInput {
+            target_force: 2.0,
+            target_force_rate: 0.0,
+            measured_force: force,
+            read_coordinate: 0.0,
+        };
+        assert_eq!(law.command(&at(2.0)), 0.010);
+        let mut last = 0.010;
+        for _ in 0..5 {
+            let next = law.command(&at(1.0));
+            assert!((next - last - 1.0e-3).abs() < 1e-15, "{last} -> {next}");
+            last = next;
+        }
+        // Held at the bound the whole time, pushing the same way: no integral was taken on.
+        assert_eq!(law.integral, 0.010);
+    }
+
+    /// The approach on the model's plant: the tip pressed into a spring contact at rest in 40
+    /// ticks up to 2 N. Returns where it stops and the stiffness fitted over its 0.4–1.0 F*.
+    fn approach(k: f64) -> (f64, f64) {
+        let mut x = 0.0;
+        let (mut t, mut height, mut force) = (Vec::new(), Vec::new(), Vec::new());
+        while k * x < 2.0 {
+            x += 2.0 / (40.0 * k);
+            t.push(t.len() as f64 * 0.01);
+            // Height is minus the press coordinate, as the experiments' z.
+            height.push(-x);
+            force.push(k * x);
+        }
+        (x, contact_stiffness(&t, &height, &force, &vec![2.0; t.len()], 1.0e9).unwrap())
+    }
+
+    /// Scalar plant of the model itself, simulated at 1 ms: an insertion re-anchored on the
+    /// read position each 10 ms tick, a spring contact, the N = 10 moving average. From the
+    /// approach's end at `x` the law holds 2 N for 8 s while the surface undulates by ±1 mm at
+    /// 0.5 Hz (the height a sliding tip sees) and steps by 1 mm at 4 s. Returns the mean
+    /// |F − F*| from 1 s on.
+    fn hold(law: &mut dyn ForceLaw, k: f64, mut x: f64) -> f64 {
+        let model = insertion();
+        let (m, stiffness, c) = (model.moving_mass, model.servo_stiffness, model.servo_damping);
+        let (dt, steps_per_tick) = (0.001, 10);
+        let mut filter = crate::filter::MovingAverage::new(10).unwrap();
+        // At rest at the approach's end: the servo deflected by F/K.
+        let mut v = 0.0;
+        law.hand_over(x, x + k * x / stiffness).unwrap();
+        let (mut sum, mut count) = (0.0, 0);
+        for tick in 0..800 {
+            let t = tick as f64 * 0.01;
+            let surface = 0.001 * (std::f64::consts::PI * t).sin() + if t >= 4.0 { 0.001 } else { 0.0 };
+            let force = k * (x - surface).max(0.0);
+            if t >= 1.0 {
+                sum += (force - 2.0).abs();
                 count += 1;
             }
-            x += beta * (x_des - x);
+            let filtered = filter.update(force);
+            let command = law.command(&ForceLawInput {
+                target_force: 2.0,
+                target_force_rate: 0.0,
+                measured_force: filtered,
+                read_coordinate: x,
+            });
+            for _ in 0..steps_per_tick {
+                let contact = k * (x - surface).max(0.0);
+                let a = (stiffness * (command - x) - c * v - contact) / m;
+                v += a * dt;
+                x += v * dt;
+            }
         }
-        (sum_sq / count as f64).sqrt()
+        sum / count as f64
     }
 
+    /// On the model's own plant, for a soft, a medium and a rigid contact, the law scheduled on
+    /// the approach's stiffness tracks better than every body's Table G.1 pair.
     #[test]
-    fn adaptive_beats_fixed_pi_on_5hz_target_across_stiffness() {
-        let mut adaptive_rms = Vec::new();
-        for k in [200.0, 800.0, 2000.0] {
-            let mut fixed = HybridForceLaw::thesis(ThesisBody::Cylinder, 1.0).unwrap();
-            let fixed_rms = track_sinusoid(&mut fixed, k);
-            // Deliberately wrong initial guess: the estimator must find k itself.
-            let mut adaptive = AdaptiveForceLaw::new(config(150.0, true)).unwrap();
-            let rms = track_sinusoid(&mut adaptive, k);
-            let k_hat = adaptive.estimator().stiffness();
-            // After 6 s of 5 Hz excitation with 5 mN noise the estimate is well inside 5 %.
-            assert!((k_hat - k).abs() / k < 0.05, "k = {k}: k̂ = {k_hat}");
-            assert!(rms < fixed_rms, "k = {k}: adaptive {rms} vs fixed {fixed_rms}");
-            adaptive_rms.push(rms);
+    fn scheduled_gains_beat_every_table_g1_pair_on_soft_and_stiff_contacts() {
+        use crate::force_law::{HybridForceLaw, ThesisBody};
+        for k in [40.0, 450.0, 2.0e4] {
+            let (x, fitted) = approach(k);
+            // A noise-free spring: the fit is exact to rounding.
+            assert!((fitted - k).abs() < 1e-6 * k, "k = {k}: fitted {fitted}");
+            let mut adaptive = AdaptiveForceLaw::new(config(1.0e4)).unwrap();
+            adaptive.set_contact_stiffness(fitted).unwrap();
+            let scheduled = hold(&mut adaptive, k, x);
+            for body in [ThesisBody::Cylinder, ThesisBody::Sponge, ThesisBody::Cloth] {
+                let mut fixed = HybridForceLaw::thesis(body, 1.0).unwrap();
+                let table = hold(&mut fixed, k, x);
+                assert!(scheduled < table, "k = {k}: scheduled {scheduled} vs {body:?}'s Table G.1 {table}");
+            }
         }
-        // Once k̂ ≈ k the error dynamics in force units do not depend on k (only k·kp and
-        // k·ki enter), so the RMS error is the same for all bodies; 10 % allows for the
-        // residual estimation error of a few tenths of a percent acting on a 5 Hz error.
-        let (lo, hi) = adaptive_rms.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
-        assert!(hi / lo < 1.1, "{adaptive_rms:?}");
-    }
-
-    #[test]
-    fn feed_forward_reduces_sinusoid_tracking_error() {
-        let mut with = AdaptiveForceLaw::new(config(800.0, true)).unwrap();
-        let mut without = AdaptiveForceLaw::new(config(800.0, false)).unwrap();
-        let (a, b) = (track_sinusoid(&mut with, 800.0), track_sinusoid(&mut without, 800.0));
-        assert!(a < b, "with ff {a}, without {b}");
-    }
-
-    #[test]
-    fn step_limit_bounds_each_correction() {
-        let mut cfg = config(100.0, false);
-        cfg.max_step = Some(1.0e-4);
-        let mut law = AdaptiveForceLaw::new(cfg).unwrap();
-        for i in 0..50 {
-            let read = i as f64 * 1.0e-4;
-            let input =
-                ForceLawInput { target_force: 2.0, target_force_rate: 0.0, measured_force: 0.0, read_coordinate: read };
-            let cmd = law.command(&input);
-            assert!((cmd - read).abs() <= 1.0e-4 + 1e-18);
-        }
-        // Saturated the whole time by kp·e alone, with the error pushing the same way: the
-        // conditional integration never accepted an increment.
-        assert_eq!(law.integral, 0.0);
     }
 }

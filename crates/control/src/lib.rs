@@ -11,6 +11,7 @@ pub mod filter;
 pub mod force_law;
 pub mod metrics;
 pub mod page_trend;
+pub mod pi_design;
 pub mod pid;
 pub mod preview;
 pub mod report;

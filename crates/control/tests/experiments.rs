@@ -258,6 +258,41 @@ fn adaptive_law_takes_over_from_the_approach_without_a_sideways_jump() {
     assert!(m.mean_abs_error < THESIS_CARTESIAN_CYLINDER_MEAN_ABS_ERROR, "mean |e| {} N", m.mean_abs_error);
 }
 
+/// The stiffness-scheduled law runs on the gains its model designs for the stiffness the run's
+/// own approach measured, so the soft cloth and the rigid cylinder get different gains, each
+/// recorded in the run: here the cloth's lagging contact trades integral gain for margin.
+#[test]
+fn adaptive_law_schedules_its_gains_on_the_stiffness_its_approach_measured() {
+    use control::adaptive::AdaptiveForceLaw;
+    let short = SlidingOptions { runs: 1, segment_s: 0.5, ..SlidingOptions::default() };
+    let runs = sliding(&[Body::Cylinder, Body::Cloth], &[Controller::Adaptive], &short, &|| {}).expect("the runs");
+    let config = adaptive_config(&short.control, (0.01, 0.001));
+    let scheduled: Vec<_> = runs
+        .iter()
+        .map(|run| {
+            let k = run.contact_stiffness_n_per_m.expect("the approach measured a stiffness");
+            let mut law = AdaptiveForceLaw::new(config.clone()).expect("the law builds");
+            law.set_contact_stiffness(k).expect("a positive stiffness");
+            assert_eq!(run.pi_gains, Some(law.gains()), "{}: k = {k} N/m", run.body.name());
+            (k, law.gains())
+        })
+        .collect();
+    let [(rigid, cylinder), (soft, cloth)] = scheduled[..] else { panic!("two runs") };
+    assert!(rigid > 50.0 * soft, "cylinder {rigid} N/m, cloth {soft} N/m");
+    assert!(cloth.ki < 0.5 * cylinder.ki, "cloth {cloth:?}, cylinder {cylinder:?}");
+}
+
+/// `kp`/`ki` given for runs of the stiffness-scheduled law alone would change nothing: refused,
+/// naming the field, before any run. With a thesis baseline beside it they set the baseline's.
+#[test]
+fn gains_for_the_scheduled_law_alone_are_refused() {
+    let control = LoopOptions { kp: Some(2e-3), ..LoopOptions::default() };
+    let short = SlidingOptions { runs: 1, segment_s: 0.5, control, ..SlidingOptions::default() };
+    let options = StiffnessSweepOptions { sliding: short, controller: Controller::Adaptive, ..Default::default() };
+    let error = stiffness_sweep(&options, &|| panic!("no run may start")).expect_err("refused").to_string();
+    assert!(error.contains("kp") && error.contains("designs its own"), "{error}");
+}
+
 /// Each run's approach measures the stiffness the probe meets while it presses in. Pose
 /// matching that pulls the hollow sponge harder towards its rest shape (kMT) makes it stiffer
 /// under the ball (10 runs in release: a median of 151, 356 and 826 N/m at kMT 0.0005, 0.005

@@ -85,7 +85,7 @@ impl SpongeContactArg {
 pub enum ControllerArg {
     /// The thesis's PI laws with Table G.1 gains.
     Thesis,
-    /// The stiffness-adaptive law (Cartesian structure), compared with the thesis Cartesian law.
+    /// The thesis Cartesian law with PI gains designed for the contact stiffness its approach measured, compared with the thesis Cartesian law.
     Adaptive,
     /// Preview feed-forward of the known target + the thesis PI on the lag-matched error
     /// (Cartesian structure), compared with the thesis Cartesian law on the same runs.
@@ -158,7 +158,8 @@ pub struct ExperimentArgs {
     insertion_stiffness: f64,
     /// Proportional gain (m/N per tick) of the thesis PI laws and of the preview law's PI, in
     /// place of each body's Table G.1 value (cylinder 1.5e-3, sponge 1.5e-3, cloth 1e-3);
-    /// gain-sweep takes a list (1e-3,2e-3 or the option repeated).
+    /// gain-sweep takes a list (1e-3,2e-3 or the option repeated). The adaptive law designs its
+    /// own gains: with it, --kp and --ki set its thesis baseline's (refused for a sweep).
     #[arg(long, allow_negative_numbers = true, value_name = "M_PER_N", value_delimiter = ',')]
     kp: Vec<f64>,
     /// Integral gain (m/N per tick; the I term sums the error once per tick), in place of

@@ -38,7 +38,7 @@ pub struct ReproduceArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Skip Test 3.1 with the thesis files' cluster contact, on the built-in thesis-like sponge and
-    /// on the thesis's own file (120 of the 397 default runs, about a third of the time);
+    /// on the thesis's own file (120 of the 487 default runs, about a quarter of the time);
     /// node-contact Test 3.1 still runs.
     #[arg(long)]
     no_cluster_sweep: bool,

@@ -8,6 +8,7 @@ use crate::adaptive::{AdaptiveConfig, AdaptiveForceLaw, RlsConfig};
 use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
 use crate::force_law::{ForceLaw, ForceLawInput, HybridForceLaw};
 use crate::metrics::{contact_stiffness, frequency_response, tracking_metrics};
+use crate::pi_design::InsertionContactModel;
 use crate::pid::{AntiWindup, IntegralForm, PidConfig};
 use crate::preview::{ContactDynamics, PreviewConfig, PreviewForceLaw, TargetPreview};
 use crate::trajectory::{LinearSegments, Trajectory};
@@ -195,6 +196,7 @@ pub fn sliding(
 ) -> Result<Vec<Run>, ExperimentError> {
     check_runs(options.runs)?;
     options.control.check(bodies)?;
+    check_gains_apply(&options.control, controllers)?;
     if !(options.segment_s.is_finite() && options.segment_s > 0.0) {
         return Err(ExperimentError::invalid("segment_s", format!("must be > 0, got {}", options.segment_s)));
     }
@@ -223,6 +225,7 @@ pub fn sinusoid(
 ) -> Result<Vec<Run>, ExperimentError> {
     check_runs(options.runs)?;
     options.control.check(bodies)?;
+    check_gains_apply(&options.control, controllers)?;
     if options.frequencies_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
         return Err(ExperimentError::invalid("frequencies_hz", "every frequency must be finite and > 0"));
     }
@@ -422,6 +425,7 @@ enum TrackingSpec<'a> {
 enum Law {
     Plain(Box<dyn ForceLaw>),
     Preview(Box<PreviewForceLaw>),
+    Scheduled(Box<AdaptiveForceLaw>),
 }
 
 /// Preview horizon of [`Controller::Preview`] in control ticks: the command of tick k is read
@@ -448,7 +452,7 @@ fn force_law(
     body: Body,
     controller: Controller,
     control: &LoopOptions,
-    dt: f64,
+    (dt, physics_dt): (f64, f64),
     frequency_hz: Option<f64>,
 ) -> Result<Law, ExperimentError> {
     if controller == Controller::Preview {
@@ -466,7 +470,35 @@ fn force_law(
         };
         return Ok(Law::Preview(Box::new(PreviewForceLaw::new(config).map_err(ExperimentError::control)?)));
     }
+    if controller == Controller::Adaptive {
+        let config = adaptive_config(control, (dt, physics_dt));
+        return Ok(Law::Scheduled(Box::new(AdaptiveForceLaw::new(config).map_err(ExperimentError::control)?)));
+    }
     Ok(Law::Plain(plain_force_law(body, controller, control, dt)?))
+}
+
+/// [`Controller::Adaptive`]'s configuration for the loop `control` at control period `dt` over
+/// physics steps of `physics_dt` (s): the compliant insertion, the force filter and the
+/// sensor's latency as the model it designs on, and its bound on the sensitivity.
+pub fn adaptive_config(control: &LoopOptions, (dt, physics_dt): (f64, f64)) -> AdaptiveConfig {
+    let insertion = compliant_insertion_gains(control.insertion_stiffness)[2];
+    let latency_s = control.sensor.latency_steps as f64 * physics_dt;
+    AdaptiveConfig {
+        press_direction: -1.0,
+        model: InsertionContactModel {
+            tick_s: dt,
+            moving_mass: psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS,
+            servo_stiffness: control.insertion_stiffness,
+            servo_damping: insertion.damping,
+            filter_window: control.filter_window,
+            delay_ticks: (latency_s / dt).round() as usize,
+        },
+        max_sensitivity: ADAPTIVE_MAX_SENSITIVITY,
+        // Until the approach measures the body: as stiff as the preview law's prior.
+        initial_stiffness: CONTACT_STIFFNESS_PRIOR,
+        stiffness_range: (CONTACT_MIN_STIFFNESS, ADAPTIVE_MAX_STIFFNESS),
+        max_step: Some(ADAPTIVE_MAX_STEP_M),
+    }
 }
 
 /// The insertion stage's dynamics for [`Controller::Preview`]'s inverse contact model: the
@@ -478,6 +510,24 @@ fn contact_dynamics(control: &LoopOptions) -> ContactDynamics {
     estimator.min_stiffness = CONTACT_MIN_STIFFNESS;
     ContactDynamics { mass: psm::arm::INSERTION_LINK_MASS + psm::arm::TIP_MASS, damping: insertion.damping, estimator }
 }
+
+/// Largest maximum sensitivity of [`Controller::Adaptive`]'s designed loops: 1.6, within
+/// Åström and Hägglund's robust range 1.4–2. Measured on 2026-12-22 (10 runs each): at 2 the
+/// designs beat the thesis PI on every built-in body and on node-contact Test 3.1 but for kMT
+/// 0.05, yet with the thesis files' cluster contact, whose dynamics the model lacks, kMT 0.005
+/// rang up to 35 N; at 1.6 that sweep stays ≤ 4.2 N and every built-in and node-contact
+/// condition still beats the thesis PI (sliding: cylinder 0.0033, sponge 0.0355, cloth 0.0263
+/// against 0.0048, 0.0374, 0.0358 N).
+pub const ADAPTIVE_MAX_SENSITIVITY: f64 = 1.6;
+
+/// Largest correction [`Controller::Adaptive`] makes per tick (m): 1 mm, 10 cm/s at 100 Hz.
+/// Its gains on the softest sponges are up to 7 times Table G.1's kp, so a force dip of 1 N
+/// would ask for a 1 cm step.
+pub const ADAPTIVE_MAX_STEP_M: f64 = 1.0e-3;
+
+/// Upper end of [`Controller::Adaptive`]'s schedule (N/m), past the rigid cylinder's 3.8·10⁴:
+/// there the contact no longer lags the command and the designs stop changing.
+pub const ADAPTIVE_MAX_STIFFNESS: f64 = 1.0e5;
 
 /// Prior of the preview law's contact stiffness (N/m): stiff, so that until the tip moves
 /// the inverse model's terms are negligible (the rigid cylinder's case).
@@ -495,6 +545,22 @@ pub const CONTACT_MIN_EXCITATION_M: f64 = 1.0e-4;
 /// pinned cloth at 1.5 N), so one bad increment cannot inflate the model's terms unboundedly.
 pub const CONTACT_MIN_STIFFNESS: f64 = 30.0;
 
+/// `--kp`/`--ki` set the thesis and preview laws' PI; the stiffness-scheduled law designs its
+/// own. Given for runs of that law alone they would change nothing, so they are refused.
+fn check_gains_apply(control: &LoopOptions, controllers: &[Controller]) -> Result<(), ExperimentError> {
+    let set = [("kp", control.kp), ("ki", control.ki)].into_iter().find(|(_, v)| v.is_some());
+    match set {
+        Some((field, _)) if !controllers.is_empty() && controllers.iter().all(|&c| c == Controller::Adaptive) => {
+            Err(ExperimentError::invalid(
+                field,
+                "the adaptive law designs its own PI gains for the contact stiffness; kp and ki set the thesis and \
+                 preview laws' (with `cartesian`/`sinusoid --controller adaptive`, its thesis baseline's)",
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
 fn plain_force_law(
     body: Body,
     controller: Controller,
@@ -509,23 +575,7 @@ fn plain_force_law(
             let direction = if controller == Controller::ThesisJoint { 1.0 } else { -1.0 };
             Ok(Box::new(HybridForceLaw::new(config, direction).map_err(ExperimentError::control)?))
         }
-        Controller::Adaptive => {
-            let config = AdaptiveConfig {
-                dt,
-                // The loop sees ~0.11 s of lag (N = 10 moving average ~45 ms, the compliant
-                // insertion's ~2/ω ≈ 67 ms). Measured on the thesis path (run 0): at 1 Hz the
-                // force cycled ±0.4 N while sliding (mean |e| 0.23 N cylinder, 0.40 N sponge), at
-                // 0.4 Hz 0.026 / 0.31 N, at 0.2 Hz 0.015 / 0.086 N.
-                bandwidth_hz: 0.2,
-                press_direction: -1.0,
-                feed_forward: true,
-                // 1 mm per tick (10 cm/s at 100 Hz) bounds the reaction to a force spike.
-                max_step: Some(1e-3),
-                // Start from the compliant insertion alone; the estimate adds the body.
-                estimator: RlsConfig::with_initial_stiffness(control.insertion_stiffness),
-            };
-            Ok(Box::new(AdaptiveForceLaw::new(config).map_err(ExperimentError::control)?))
-        }
+        Controller::Adaptive => Err(ExperimentError::invalid("controller", "the adaptive law is built by force_law")),
         Controller::Preview => Err(ExperimentError::invalid("controller", "the preview law is built by force_law")),
     }
 }
@@ -588,7 +638,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
         ),
         None => None,
     };
-    let mut law = force_law(job.body, job.controller, control, lp.dt(), frequency)?;
+    let mut law = force_law(job.body, job.controller, control, (lp.dt(), lp.scene.model.dt()), frequency)?;
     run.pi_gains = match job.controller {
         Controller::Adaptive => None,
         Controller::ThesisJoint | Controller::ThesisCartesian | Controller::Preview => {
@@ -604,11 +654,27 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             }
             p.config().preview_s
         }
+        Law::Scheduled(law) => {
+            // The stiffness the approach measured pressing into the body at rest, as the
+            // report's contact-stiffness column; where it measured none (the tip never entered
+            // the 0.4–1.0 F* band moving), the gains stay at the stiff prior's.
+            let t: Vec<f64> = lp.rows.iter().map(|r| r.t).collect();
+            let height: Vec<f64> = lp.rows.iter().map(|r| r.z_read).collect();
+            let raw: Vec<f64> = lp.rows.iter().map(|r| r.f_raw).collect();
+            let target: Vec<f64> = lp.rows.iter().map(|r| r.f_target).collect();
+            if let Ok(k) = contact_stiffness(&t, &height, &raw, &target, reached)
+                && k > 0.0
+            {
+                law.set_contact_stiffness(k).map_err(ExperimentError::control)?;
+            }
+            // The run's record gives the gains its law was scheduled to.
+            run.pi_gains = Some(law.gains());
+            0.0
+        }
         Law::Plain(_) => 0.0,
     };
     let commanded = lp.commanded();
     let start_tip = lp.fk(&commanded);
-    let mut z_command = start_tip[2];
     // The contact height for the joint law's q1, q2 is where the tip *is* at the end of the
     // approach: the commanded point lies F/K ≈ 1 cm further down the shaft, and aiming the
     // outer joints at a point 1 cm under the path swings the shaft 5 mm sideways in one tick
@@ -621,7 +687,12 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
     // to 2 s of ringing on the cloth). On AMBF's stiff insertion (2316 N/m, the thesis's
     // PSM yaml) that deflection was 0.86 mm, so the thesis's handover was nearly continuous:
     // the integral starts holding the deflection the approach left.
-    if let Law::Plain(law) = &mut law {
+    let handed_over: Option<&mut dyn ForceLaw> = match &mut law {
+        Law::Plain(law) => Some(law.as_mut()),
+        Law::Scheduled(law) => Some(law.as_mut()),
+        Law::Preview(_) => None,
+    };
+    if let Some(law) = handed_over {
         let (read, commanded) = match job.controller {
             Controller::ThesisJoint => (lp.read_joints()[2], commanded[2]),
             _ => (contact_z, start_tip[2]),
@@ -676,7 +747,6 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             &reading,
             (target_at(t), target_at(t + preview_s)),
             geometry,
-            &mut z_command,
         )
         .and_then(|(q, desired)| lp.apply(&reading, target, q, desired))
         {
@@ -725,7 +795,6 @@ fn tracking_command(
     reading: &Reading,
     (now, previewed): (TargetPreview, TargetPreview),
     geometry: Geometry,
-    z_command: &mut f64,
 ) -> Result<([f64; 3], [f64; 3]), ExperimentError> {
     let Geometry { xy, outer, contact_z } = geometry;
     let (target, rate) = (now.force, now.rate);
@@ -746,6 +815,7 @@ fn tracking_command(
             return Ok((lp.ik(p)?, p));
         }
         Law::Plain(law) => law.as_mut(),
+        Law::Scheduled(law) => law.as_mut(),
     };
     match controller {
         Controller::ThesisJoint => {
@@ -775,14 +845,11 @@ fn tracking_command(
         }
         Controller::Preview => Err(ExperimentError::invalid("controller", "the preview law has its own branch")),
         Controller::Adaptive => {
-            // The adaptive law's model x[k+1] = x[k] + u[k] holds for the commanded coordinate:
-            // on a compliant insertion the read tip stops at the surface while the command goes on.
-            let z = law.command(&input(*z_command));
-            *z_command = z;
-            // Down the shaft, as the thesis Cartesian law and the approach: the command lies
-            // the servo's ~1 cm deflection below the read tip, and taken straight down under
-            // (X, Y) it jumped sideways from the approach's last command in the first tick
-            // (13–15 N on the rigid cylinder in every run).
+            // The thesis Cartesian law's structure with scheduled gains: Z from the read tip,
+            // the servo's deflection down the shaft (taken straight down under (X, Y), the
+            // first tick jumped sideways from the approach's last command: 13–15 N on the
+            // rigid cylinder).
+            let z = law.command(&input(reading.tip[2]));
             let p = along_shaft(xy, reading.tip[2], z);
             Ok((lp.ik(p)?, p))
         }

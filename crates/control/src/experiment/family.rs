@@ -8,7 +8,7 @@ use super::run::Controller;
 pub enum ControllerFamily {
     /// The thesis's PI laws (Table G.1 gains).
     Thesis,
-    /// The stiffness-adaptive law, Cartesian structure.
+    /// The stiffness-scheduled law (the thesis Cartesian law, its gains designed for the contact stiffness).
     Adaptive,
     /// Preview feed-forward + the thesis PI on the lag-matched error, Cartesian structure.
     Preview,

@@ -30,7 +30,10 @@ mod summary;
 mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
-pub use experiments::{ApproachOptions, SinusoidOptions, SlidingOptions, approach, run_variation, sinusoid, sliding};
+pub use experiments::{
+    ADAPTIVE_MAX_SENSITIVITY, ApproachOptions, SinusoidOptions, SlidingOptions, adaptive_config, approach,
+    run_variation, sinusoid, sliding,
+};
 pub use family::ControllerFamily;
 pub use gain_sweep::{
     BodyGainSweep, GAIN_SWEEP, GainCondition, GainSweepOptions, GainSweepResult, GainValidation, gain_sweep,
@@ -49,8 +52,8 @@ pub use shaft_drift::{DriftFit, shaft_drift_fit};
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
-    THESIS_MOREV_K_MT, THESIS_REFINED, force_roughness, mesh_sweep, share_above, sponge_file_sweep, stiffness_sweep,
-    stiffness_sweep_name, surface_mesh_sweep,
+    THESIS_MOREV_K_MT, THESIS_REFINED, compare_sweep_laws, force_roughness, mesh_sweep, share_above, sponge_file_sweep,
+    stiffness_sweep, stiffness_sweep_name, surface_mesh_sweep,
 };
 
 pub use psm::sensor_model::SensorModelConfig;

@@ -18,7 +18,8 @@ pub enum Controller {
     ThesisJoint,
     /// Thesis Fig. 4.21: X, Y from the path, Z = Z_read + PI(F* − F), through the probe IK.
     ThesisCartesian,
-    /// Beyond the thesis: [`crate::adaptive::AdaptiveForceLaw`] on Z, Cartesian structure.
+    /// Beyond the thesis: [`crate::adaptive::AdaptiveForceLaw`] on Z, Cartesian structure: the thesis
+    /// law with its PI gains designed for the contact stiffness the approach measured.
     Adaptive,
     /// Beyond the thesis: [`crate::preview::PreviewForceLaw`] (preview feed-forward of the
     /// known target + the thesis PI on the lag-matched error), Cartesian structure.

@@ -361,6 +361,34 @@ fn run_sweep(
     Ok(SweepResult { experiment, controller, conditions, comparisons, roughness_comparisons })
 }
 
+/// The same sweep under two laws: for each condition of `a`, the paired two-sided Wilcoxon test
+/// of its error integrals against those of `b`'s condition with the same parameter and value,
+/// run k with run k (both sweeps follow the same seeded paths). The comparisons are named
+/// `<law> <condition>` (e.g. `adaptive stiffness-sweep/kLST=0.008`); a condition `b` lacks
+/// has none.
+///
+/// ```
+/// # use control::experiment::{compare_sweep_laws, Controller, SweepResult};
+/// let empty = |controller| SweepResult {
+///     experiment: "stiffness-sweep",
+///     controller,
+///     conditions: Vec::new(),
+///     comparisons: Vec::new(),
+///     roughness_comparisons: Vec::new(),
+/// };
+/// assert!(compare_sweep_laws(&empty(Controller::Adaptive), &empty(Controller::ThesisCartesian)).is_empty());
+/// ```
+pub fn compare_sweep_laws(a: &SweepResult, b: &SweepResult) -> Vec<Comparison> {
+    a.conditions
+        .iter()
+        .filter_map(|ca| {
+            let cb = b.conditions.iter().find(|cb| cb.parameter == ca.parameter && cb.value == ca.value)?;
+            let name = |law: Controller, c: &SweepCondition| format!("{} {}", law.name(), c.summary.condition);
+            Some(compare_series(&name(a.controller, ca), &name(b.controller, cb), errors(ca), errors(cb), "filtered"))
+        })
+        .collect()
+}
+
 fn errors(c: &SweepCondition) -> Series<'_> {
     Series { runs: &c.summary.completed_runs, values: &c.summary.error_integral_ns }
 }

@@ -1,7 +1,8 @@
 //! Every run of a reproduction as a CSV, in the `probesim experiment` layout.
 //!
 //! `DIR/runs/<part>/<body>/<controller>/run-<k>[-<f>Hz].csv` for the experiments and
-//! `DIR/runs/<sweep>/<parameter>-<value>/run-<k>.csv` for the Test 3 sweeps, so a user can
+//! `DIR/runs/<sweep>/<parameter>-<value>/run-<k>.csv` for the Test 3 sweeps (the one under the
+//! stiffness-scheduled law: `adaptive-stiffness-sweep`), so a user can
 //! replot or re-analyse any number of the report from the rows it came from.
 
 use super::{ReportError, Reproduction};
@@ -12,7 +13,7 @@ use std::path::{Path, PathBuf};
 pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf>, ReportError> {
     let root = dir.join("runs");
     let mut written = Vec::new();
-    let parts: [(&str, &[Run]); 7] = [
+    let parts: [(&str, &[Run]); 8] = [
         ("approach", &r.approach),
         ("sliding", &r.sliding),
         ("sliding-thesis-sponge", &r.thesis_sponge_sliding),
@@ -20,6 +21,7 @@ pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf
         ("preview-sliding", &r.preview_sliding),
         ("preview-sinusoid", &r.preview_sinusoid),
         ("noisy-sliding", &r.noisy_sliding),
+        ("adaptive-sliding", &r.adaptive_sliding),
     ];
     for (part, runs) in parts {
         for run in runs {
@@ -35,8 +37,11 @@ pub(crate) fn write_run_csvs(dir: &Path, r: &Reproduction) -> Result<Vec<PathBuf
         .into_iter()
         .chain(r.cluster_stiffness.as_ref())
         .chain(r.thesis_files_mesh.as_ref())
-        .chain(r.thesis_file_stiffness.as_ref());
-    for (sweep, condition) in sweeps.flat_map(|s| s.conditions.iter().map(move |c| (s.experiment, c))) {
+        .chain(r.thesis_file_stiffness.as_ref())
+        .map(|s| (s, s.experiment))
+        // The same sweep under the scheduled law, beside the thesis law's.
+        .chain([(&r.adaptive_stiffness, "adaptive-stiffness-sweep")]);
+    for (sweep, condition) in sweeps.flat_map(|(s, folder)| s.conditions.iter().map(move |c| (folder, c))) {
         let folder = root.join(sweep).join(format!("{}-{}", condition.parameter, condition.value));
         for run in &condition.runs {
             written.push(write_one(&folder, &format!("run-{}.csv", run.index), run)?);

@@ -7,8 +7,8 @@ use super::thesis::{
     THESIS_SINUSOID, THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
 use crate::experiment::{
-    Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Summary, SweepResult, is_completed,
-    share_above,
+    ADAPTIVE_MAX_SENSITIVITY, Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Run, Summary,
+    SweepResult, is_completed, share_above,
 };
 use std::fmt::Write;
 
@@ -220,6 +220,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     links.link(&mut s, "sinusoid-");
     preview_section(&mut s, r);
     links.link(&mut s, "preview-");
+    adaptive_section(&mut s, r);
     noisy_section(&mut s, r);
     links.link(&mut s, "noisy-");
 
@@ -519,6 +520,93 @@ fn preview_section(s: &mut String, r: &Reproduction) {
             p_cell(Some(cmp)),
             safety(a),
             safety(b)
+        );
+    }
+}
+
+/// Mean |F − F*| (filtered) over `runs` with an index in `indices`, and the median of their
+/// scheduled (kp, ki).
+fn paired_means(runs: &[Run], indices: &[usize]) -> (Option<f64>, Option<(f64, f64)>) {
+    let chosen: Vec<&Run> = runs.iter().filter(|r| indices.contains(&r.index)).collect();
+    let errors: Vec<f64> = chosen.iter().filter_map(|r| r.metrics.as_ref().map(|m| m.mean_abs_error)).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let k = v.len();
+        (k > 0).then(|| if k % 2 == 1 { v[k / 2] } else { 0.5 * (v[k / 2 - 1] + v[k / 2]) })
+    };
+    let gains: Vec<_> = chosen.iter().filter_map(|r| r.pi_gains).collect();
+    let kp = median(gains.iter().map(|g| g.kp).collect());
+    let ki = median(gains.iter().map(|g| g.ki).collect());
+    (mean(&errors), kp.zip(ki))
+}
+
+fn adaptive_section(s: &mut String, r: &Reproduction) {
+    let _ = writeln!(s, "\n## Beyond the thesis: PI gains scheduled on the contact stiffness vs the thesis PI\n");
+    let _ = writeln!(
+        s,
+        "Stiffness-scheduled law (`--controller adaptive`): the thesis's Cartesian law Z_read + PI(e), its \
+         gains designed for the contact stiffness the run's approach measured (minus the slope of the raw force \
+         against the tip's height from 0.4 to 1.0 F*, the column below) on a model of the compliant insertion \
+         (moving mass, servo stiffness and damping, the N = 10 moving average): Åström and Hägglund's MIGO, the \
+         largest ki whose loop is stable with a maximum sensitivity ≤ {} (`control::pi_design`). On a soft \
+         contact the force follows the command with the lag c/k, so one pair of gains cannot suit every body: \
+         Table G.1 is the thesis's hand-tuned pair per body. Both laws on the same {} paired runs per row (run \
+         k with run k: same paths); errors of the filtered force, as the thesis's; p: two-sided paired \
+         Wilcoxon on ∫\\|F − F*\\| dt; Δ: median of scheduled − thesis (N·s).\n",
+        ADAPTIVE_MAX_SENSITIVITY, r.options.runs
+    );
+    let _ = writeln!(
+        s,
+        "| body | condition | contact stiffness (N/m) | scheduled kp / ki (m/N, median) | scheduled \\|F − F*\\| (N) | thesis PI \\|F − F*\\| (N) | Δ (N·s) | p | safety S / T |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let gains = |g: Option<(f64, f64)>| g.map_or("—".to_string(), |(kp, ki)| format!("{kp:.2e} / {ki:.2e}"));
+    let summary = r.adaptive_summary();
+    for cmp in &summary.comparisons {
+        let find = |key: &str| summary.conditions.iter().find(|c| c.condition == key);
+        let (Some(a), Some(b)) = (find(&cmp.a), find(&cmp.b)) else { continue };
+        let ra: Vec<Run> = r.adaptive_sliding.iter().filter(|x| x.body == a.body).cloned().collect();
+        let rb: Vec<Run> =
+            r.sliding.iter().filter(|x| x.body == b.body && x.controller == b.controller).cloned().collect();
+        let paired: Vec<usize> = a.completed_runs.iter().copied().filter(|k| b.completed_runs.contains(k)).collect();
+        let ((ea, ga), (eb, _)) = (paired_means(&ra, &paired), paired_means(&rb, &paired));
+        let _ = writeln!(
+            s,
+            "| {} | sliding at 2 N | {} | {} | {} | {} | {} | {} | {} / {} |",
+            a.body.name(),
+            a.median_contact_stiffness_n_per_m.map_or("—".to_string(), |k| format!("{k:.0}")),
+            gains(ga),
+            n(ea),
+            n(eb),
+            n(cmp.median_difference_ns),
+            p_cell(Some(cmp)),
+            safety(a),
+            safety(b)
+        );
+    }
+    for cmp in r.adaptive_stiffness_comparisons() {
+        let condition = |sweep: &SweepResult, name: &str| {
+            sweep.conditions.iter().find(|c| name.ends_with(&c.summary.condition)).cloned()
+        };
+        let (Some(a), Some(b)) = (condition(&r.adaptive_stiffness, &cmp.a), condition(&r.stiffness, &cmp.b)) else {
+            continue;
+        };
+        let paired: Vec<usize> =
+            a.summary.completed_runs.iter().copied().filter(|k| b.summary.completed_runs.contains(k)).collect();
+        let ((ea, ga), (eb, _)) = (paired_means(&a.runs, &paired), paired_means(&b.runs, &paired));
+        let _ = writeln!(
+            s,
+            "| sponge (thesis-like, node contact) | Test 3.1 {} = {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+            a.parameter,
+            a.value,
+            a.summary.median_contact_stiffness_n_per_m.map_or("—".to_string(), |k| format!("{k:.0}")),
+            gains(ga),
+            n(ea),
+            n(eb),
+            n(cmp.median_difference_ns),
+            p_cell(Some(&cmp)),
+            safety(&a.summary),
+            safety(&b.summary)
         );
     }
 }

@@ -1,10 +1,11 @@
 //! Runs every thesis experiment with one set of sizes.
 
 use super::ReportError;
+use crate::experiment::Comparison;
 use crate::experiment::{
     self, ApproachOptions, Body, Controller, DriftFit, LoopOptions, MeshSweepOptions, Run, SensorModelConfig,
     SinusoidOptions, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult,
-    THESIS_COARSE, shaft_drift_fit, summarize,
+    THESIS_COARSE, compare_sweep_laws, shaft_drift_fit, summarize,
 };
 use sim_core::model::RigidContact;
 use std::path::PathBuf;
@@ -18,9 +19,10 @@ pub const DEFAULT_RUNS: usize = 10;
 /// Default seconds per path segment of a reproduction (thesis: 6), sized as [`DEFAULT_RUNS`].
 pub const DEFAULT_SEGMENT_S: f64 = 6.0;
 /// The measurement behind [`DEFAULT_RUNS`] and [`DEFAULT_SEGMENT_S`], quoted in the report.
-pub const DEFAULT_TIMING: &str = "measured with every condition (397 runs with the thesis's sponge files, 66 \
-     figures) on an otherwise idle 2-core machine, release build: 5 min 48 s wall (666 s CPU) on 2026-12-22; \
-     without those files (317 runs) the slower machine of 2026-12-21 took 6 min 40 s (759 s CPU). Without the cluster-contact \
+pub const DEFAULT_TIMING: &str = "measured with every condition (487 runs with the thesis's sponge files, 66 \
+     figures) on an otherwise idle 2-core machine, release build: 6 min 37 s wall (768 s CPU) on 2026-12-22; \
+     the 397 runs before the stiffness-scheduled law's 90 took 5 min 48 s (666 s CPU) that day, and without the \
+     thesis's files (317 runs) the slower machine of 2026-12-21 took 6 min 40 s (759 s CPU). Without the cluster-contact \
      Test 3.1 (257 runs) a run of that day took 4 min 27 s, and the slower machine of 2026-12-18 took \
      8 min 57 s and 9 min 29 s";
 
@@ -110,6 +112,7 @@ impl ReproduceOptions {
             + self.mesh_counts.len() * self.runs
             + (self.surface_mesh_counts.len() + self.surface_mesh_k_mt.len()) * self.runs
             + bodies * self.extra_runs * (1 + 1 + 2 * self.preview_frequencies_hz.len())
+            + (bodies + sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
             + self.thesis_sponge_files.len() * self.runs
             + if self.cluster_stiffness_sweep && !self.thesis_sponge_files.is_empty() {
                 (sweep.k_lst.len() + sweep.k_mt.len()) * self.runs
@@ -151,6 +154,12 @@ pub struct Reproduction {
     pub preview_sinusoid: Vec<Run>,
     /// Thesis Cartesian sliding with the noisy, late sensor.
     pub noisy_sliding: Vec<Run>,
+    /// Beyond the thesis: the stiffness-scheduled law sliding (paired with the thesis
+    /// Cartesian sliding runs of [`Self::sliding`]).
+    pub adaptive_sliding: Vec<Run>,
+    /// Beyond the thesis: node-contact Test 3.1 under the stiffness-scheduled law (paired with
+    /// the runs of [`Self::stiffness`]).
+    pub adaptive_stiffness: SweepResult,
     /// Test 3.1, node contact.
     pub stiffness: SweepResult,
     /// Test 3.1 with the thesis files' cluster contact, if
@@ -209,6 +218,19 @@ impl Reproduction {
         runs.extend(self.preview_sinusoid.iter().cloned());
         summarize("preview", &runs)
     }
+    /// Summary of the stiffness-scheduled law against the thesis Cartesian law sliding (the
+    /// thesis runs of [`Self::sliding`]).
+    pub fn adaptive_summary(&self) -> Summary {
+        let mut runs: Vec<Run> =
+            self.sliding.iter().filter(|r| r.controller == Controller::ThesisCartesian).cloned().collect();
+        runs.extend(self.adaptive_sliding.iter().cloned());
+        summarize("adaptive", &runs)
+    }
+    /// Node-contact Test 3.1, each condition under the stiffness-scheduled law against the
+    /// same condition under the thesis law, run k with run k.
+    pub fn adaptive_stiffness_comparisons(&self) -> Vec<Comparison> {
+        compare_sweep_laws(&self.adaptive_stiffness, &self.stiffness)
+    }
     /// Every run of the reproduction, sweeps included.
     pub fn all_runs(&self) -> Vec<&Run> {
         let sweeps = self
@@ -219,6 +241,7 @@ impl Reproduction {
             .chain(&self.surface_mesh.conditions)
             .chain(self.thesis_files_mesh.iter().flat_map(|s| &s.conditions))
             .chain(self.thesis_file_stiffness.iter().flat_map(|s| &s.conditions))
+            .chain(&self.adaptive_stiffness.conditions)
             .chain(&self.mesh.conditions)
             .flat_map(|c| c.runs.iter());
         self.approach
@@ -229,6 +252,7 @@ impl Reproduction {
             .chain(&self.preview_sliding)
             .chain(&self.preview_sinusoid)
             .chain(&self.noisy_sliding)
+            .chain(&self.adaptive_sliding)
             .chain(sweeps)
             .collect()
     }
@@ -353,6 +377,12 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
     let mut noisy = extra;
     noisy.control.sensor = SensorModelConfig { seed: options.control.sensor.seed, ..options.noisy_sensor };
     let noisy_sliding = experiment::sliding(&Body::ALL, &[Controller::ThesisCartesian], &noisy, progress)?;
+    // At the thesis's size, like the runs they pair with: one kLST 0.008 approach fails for
+    // either law, and 6 runs would leave 5 pairs, too few for p < 0.05.
+    let adaptive_sliding = experiment::sliding(&Body::ALL, &[Controller::Adaptive], &sliding_options, progress)?;
+    let adaptive_stiffness_options =
+        StiffnessSweepOptions { controller: Controller::Adaptive, ..stiffness_options.clone() };
+    let adaptive_stiffness = experiment::stiffness_sweep(&adaptive_stiffness_options, progress)?;
     Ok(Reproduction {
         options: options.clone(),
         approach,
@@ -368,6 +398,8 @@ pub fn reproduce(options: &ReproduceOptions, progress: &(dyn Fn() + Sync)) -> Re
         preview_sliding,
         preview_sinusoid,
         noisy_sliding,
+        adaptive_sliding,
+        adaptive_stiffness,
         wall_s: clock.elapsed().as_secs_f64(),
     })
 }
@@ -412,5 +444,11 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
         "thesis_files_mesh_sweep": r.thesis_files_mesh,
         "preview": { "summary": r.preview_summary(), "sliding_runs": r.preview_sliding, "sinusoid_runs": r.preview_sinusoid },
         "noisy": { "summary": r.noisy_summary(), "runs": r.noisy_sliding },
+        "adaptive": {
+            "summary": r.adaptive_summary(),
+            "sliding_runs": r.adaptive_sliding,
+            "stiffness_sweep": r.adaptive_stiffness,
+            "stiffness_sweep_vs_thesis": r.adaptive_stiffness_comparisons(),
+        },
     })
 }

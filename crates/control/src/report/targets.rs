@@ -60,8 +60,38 @@ pub fn target_checks(r: &Reproduction) -> Vec<TargetCheck> {
             mesh_trends(sweep, label, &mut out);
         }
     }
+    scheduled_law_trends(r, &mut out);
     safety_and_time(r, &mut out);
     out
+}
+
+/// Beyond the thesis: the stiffness-scheduled law has the lower error than the thesis PI on
+/// the same runs, sliding on every body and in every node-contact Test 3.1 condition.
+fn scheduled_law_trends(r: &Reproduction, out: &mut Vec<TargetCheck>) {
+    let summary = r.adaptive_summary();
+    for c in &summary.comparisons {
+        let Some(body) = summary.conditions.iter().find(|x| x.condition == c.a).map(|x| x.body) else { continue };
+        let (measured, met) = one_way(c, &c.a, ("scheduled", "thesis PI"));
+        out.push(TargetCheck::new(
+            "trend",
+            format!(
+                "beyond the thesis: PI scheduled on the contact stiffness beats the thesis PI sliding on the {}",
+                body.name()
+            ),
+            measured,
+            met,
+        ));
+    }
+    for c in r.adaptive_stiffness_comparisons() {
+        let condition = c.a.rsplit('/').next().unwrap_or_default().replace('=', " = ");
+        let (measured, met) = one_way(&c, &c.a, ("scheduled", "thesis PI"));
+        out.push(TargetCheck::new(
+            "trend",
+            format!("beyond the thesis: PI scheduled on the contact stiffness beats the thesis PI in Test 3.1 {condition}, node contact"),
+            measured,
+            met,
+        ));
+    }
 }
 
 /// The Test 3.1 sweeps this reproduction ran, with how the report names them.
