@@ -515,7 +515,7 @@ fn contact_dynamics(control: &LoopOptions) -> ContactDynamics {
 /// Åström and Hägglund's robust range 1.4–2. Measured on 2026-12-22 (10 runs each): at 2 the
 /// designs beat the thesis PI on every built-in body and on node-contact Test 3.1 but for kMT
 /// 0.05, yet with the thesis files' cluster contact, whose dynamics the model lacks, kMT 0.005
-/// rang up to 35 N; at 1.6 that sweep stays ≤ 4.2 N and every built-in and node-contact
+/// rang up to 35 N; at 1.6 that sweep stays ≤ 5.4 N and every built-in and node-contact
 /// condition still beats the thesis PI (sliding: cylinder 0.0033, sponge 0.0355, cloth 0.0263
 /// against 0.0048, 0.0374, 0.0358 N).
 pub const ADAPTIVE_MAX_SENSITIVITY: f64 = 1.6;

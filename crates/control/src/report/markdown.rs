@@ -552,7 +552,10 @@ fn adaptive_section(s: &mut String, r: &Reproduction) {
          contact the force follows the command with the lag c/k, so one pair of gains cannot suit every body: \
          Table G.1 is the thesis's hand-tuned pair per body. Both laws on the same {} paired runs per row (run \
          k with run k: same paths); errors of the filtered force, as the thesis's; p: two-sided paired \
-         Wilcoxon on ∫\\|F − F*\\| dt; Δ: median of scheduled − thesis (N·s).\n",
+         Wilcoxon on ∫\\|F − F*\\| dt; Δ: median of scheduled − thesis (N·s). Test 3.1 runs here with node \
+         contact only: with the thesis files' cluster contact, whose dynamics the model lacks, the scheduled law \
+         is lower on the softest sponges and higher on some stiffer ones (`probesim experiment stiffness-sweep \
+         --controller adaptive --sponge-contact clusters`; the README's status section gives the numbers).\n",
         ADAPTIVE_MAX_SENSITIVITY, r.options.runs
     );
     let _ = writeln!(
