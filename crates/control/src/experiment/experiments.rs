@@ -2,7 +2,7 @@
 //! Cartesian hybrid control, plus the adaptive law), and the sinusoidal target.
 
 use super::ExperimentError;
-use super::run::{ControlLoop, Controller, LoopOptions, Reading, Run, Safety};
+use super::run::{ControlLoop, Controller, LoopOptions, Reading, Row, Run, Safety};
 use super::scene::{ArmSetup, Body, build_scene_with, compliant_insertion_gains};
 use crate::adaptive::{AdaptiveConfig, AdaptiveForceLaw, RlsConfig};
 use crate::approach::{Approach, ApproachParams, ApproachState, CountMode};
@@ -658,11 +658,7 @@ fn run_tracking(job: &Job, control: &LoopOptions, spec: &TrackingSpec) -> Result
             // The stiffness the approach measured pressing into the body at rest, as the
             // report's contact-stiffness column; where it measured none (the tip never entered
             // the 0.4–1.0 F* band moving), the gains stay at the stiff prior's.
-            let t: Vec<f64> = lp.rows.iter().map(|r| r.t).collect();
-            let height: Vec<f64> = lp.rows.iter().map(|r| r.z_read).collect();
-            let raw: Vec<f64> = lp.rows.iter().map(|r| r.f_raw).collect();
-            let target: Vec<f64> = lp.rows.iter().map(|r| r.f_target).collect();
-            if let Ok(k) = contact_stiffness(&t, &height, &raw, &target, reached)
+            if let Some(k) = approach_stiffness(&lp.rows, reached)
                 && k > 0.0
             {
                 law.set_contact_stiffness(k).map_err(ExperimentError::control)?;
@@ -866,6 +862,14 @@ fn along_shaft(xy: [f64; 2], z_read: f64, z: f64) -> [f64; 3] {
     [tip[0] + shaft[0] * along, tip[1] + shaft[1] * along, tip[2] + shaft[2] * along]
 }
 
+/// [`contact_stiffness`] over the approach rows of `rows` (those before `approach_end`): what
+/// the run's record gives and what [`Controller::Adaptive`] schedules on.
+fn approach_stiffness(rows: &[Row], approach_end: f64) -> Option<f64> {
+    let column = |f: fn(&Row) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    let (t, height) = (column(|r| r.t), column(|r| r.z_read));
+    contact_stiffness(&t, &height, &column(|r| r.f_raw), &column(|r| r.f_target), approach_end).ok()
+}
+
 fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, f64)>) -> Result<Run, ExperimentError> {
     run.safety = lp.safety;
     run.rows = lp.rows;
@@ -876,8 +880,7 @@ fn finish(mut run: Run, lp: ControlLoop, clock: Instant, sinusoid: Option<(f64, 
         run.metrics = tracking_metrics(&t, &f, &target, start).ok();
         let raw: Vec<f64> = run.rows.iter().map(|r| r.f_raw).collect();
         run.raw_metrics = tracking_metrics(&t, &raw, &target, start).ok();
-        let height: Vec<f64> = run.rows.iter().map(|r| r.z_read).collect();
-        run.contact_stiffness_n_per_m = contact_stiffness(&t, &height, &raw, &target, start).ok();
+        run.contact_stiffness_n_per_m = approach_stiffness(&run.rows, start);
         if let Some((frequency, fit_start)) = sinusoid {
             run.response = frequency_response(&t, &f, &target, frequency, fit_start).ok();
         }
