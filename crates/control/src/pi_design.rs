@@ -27,7 +27,10 @@
 //! sweep found it: on the sponge (450 N/m) kp 12e-3 and ki 1.6e-3 unstable, on the cloth
 //! (161 N/m) kp 32e-3 unstable and kp 16e-3 at `M_s` 34, at the edge (the sweep needed the
 //! supervisor there), and the cylinder's MIGO pair at `M_s` = 2, kp 3.6e-3 / ki 1.7e-3, lies
-//! next to the sweep's best, 3e-3 / 1.6e-3.
+//! next to the sweep's best, 3e-3 / 1.6e-3. Seen along world z through the shaft's tilt
+//! ([`InsertionContactModel::seen_along_axis`]), it also predicts Test 2.2's thesis-PI errors
+//! ([`InsertionContactModel::sensitivity_at`]; [`crate::experiment::sinusoid_model`]): within
+//! 4 % on the rigid cylinder at 0.1–5 Hz, 0.86–1.14 of the measured error on every body.
 
 use num_complex::Complex64;
 use thiserror::Error;
@@ -66,6 +69,17 @@ pub struct InsertionContactModel {
     pub delay_ticks: usize,
 }
 
+/// The result of [`InsertionContactModel::best_rejection_at`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SinusoidRejection {
+    /// The gains (kp = ki = 0: no control did best).
+    pub gains: PidGains,
+    /// |S| at the frequency: the filtered-force error per unit of target amplitude.
+    pub sensitivity: f64,
+    /// The loop's maximum sensitivity over all frequencies.
+    pub peak_sensitivity: f64,
+}
+
 /// `(b1 z + b0) / (z² + a1 z + a0)`: command offset u (m) to contact force (N).
 #[derive(Debug, Clone, Copy)]
 struct Plant {
@@ -75,7 +89,7 @@ struct Plant {
     a0: f64,
 }
 
-/// Largest gain the design tries (m/N per tick); [`crate::experiment::MAX_PI_GAIN`] too.
+/// Largest gain the design tries (m/N per tick), also the largest the experiments accept.
 pub const MAX_DESIGN_GAIN: f64 = 0.1;
 /// Smallest kp the design tries (m/N per tick).
 const MIN_DESIGN_KP: f64 = 1.0e-5;
@@ -113,6 +127,34 @@ impl InsertionContactModel {
         check("servo_damping", "finite and >= 0", c, c.is_finite() && c >= 0.0)?;
         let n = self.filter_window as f64;
         check("filter_window", ">= 1", n, self.filter_window >= 1)
+    }
+
+    /// The insertion as a force law along an axis at θ from the shaft sees it, `cos_theta` =
+    /// cos θ in (0, 1]: Test 2.2 and the sliding runs read and command world z while the stage
+    /// moves along the shaft, held there by the stiff pitch and yaw servos.
+    ///
+    /// A command Δz goes down the shaft as Δz / cos θ, so the servo pushes K·Δz / cos θ along
+    /// it, and a frictionless contact along z takes up F·cos θ of that: at rest
+    /// F = K·Δz / cos² θ. Written in z, the stage is this model with the moving mass, servo
+    /// stiffness and damping all divided by cos² θ: the same natural frequency and damping
+    /// ratio, a servo 1 / cos² θ as stiff (1.13 at Test 2.2's 20°).
+    ///
+    /// ```
+    /// use control::pi_design::InsertionContactModel;
+    /// let shaft = InsertionContactModel::critically_damped(0.01, 0.226, 200.0, 10);
+    /// let tilted = shaft.seen_along_axis(20f64.to_radians().cos()).unwrap();
+    /// assert!((tilted.servo_stiffness - 200.0 / 0.883).abs() < 0.1);
+    /// ```
+    pub fn seen_along_axis(&self, cos_theta: f64) -> Result<Self, PiDesignError> {
+        let ok = cos_theta.is_finite() && cos_theta > 0.0 && cos_theta <= 1.0;
+        check("cos_theta", "in (0, 1]", cos_theta, ok)?;
+        let scale = 1.0 / (cos_theta * cos_theta);
+        Ok(Self {
+            moving_mass: self.moving_mass * scale,
+            servo_stiffness: self.servo_stiffness * scale,
+            servo_damping: self.servo_damping * scale,
+            ..self.clone()
+        })
     }
 
     /// The sampled plant for a contact of stiffness `k` (N/m).
@@ -167,20 +209,62 @@ impl InsertionContactModel {
     }
 
     fn peak_sensitivity(&self, p: Plant, gains: PidGains) -> f64 {
-        let n = self.filter_window as f64;
         let (lo, hi) = (1.0e-3f64.ln(), std::f64::consts::PI.ln());
         (0..SENSITIVITY_POINTS)
             .map(|i| {
                 let w = (lo + (hi - lo) * i as f64 / (SENSITIVITY_POINTS - 1) as f64).exp();
-                let z = Complex64::from_polar(1.0, w);
-                let zi = z.inv();
-                let controller = ((gains.kp + gains.ki) * z - gains.kp) / (z - 1.0);
-                let plant = (p.b1 * z + p.b0) / (z * z + p.a1 * z + p.a0);
-                let filter = (1.0 - zi.powu(self.filter_window as u32)) / (n * (1.0 - zi));
-                let open_loop = controller * plant * filter * zi.powu(self.delay_ticks as u32);
-                1.0 / (1.0 + open_loop).norm()
+                1.0 / (1.0 + self.open_loop(p, gains, w)).norm()
             })
             .fold(0.0, f64::max)
+    }
+
+    /// `L(e^{jw})`, `w` in rad per tick: PI, plant, moving average and delay in series.
+    fn open_loop(&self, p: Plant, gains: PidGains, w: f64) -> Complex64 {
+        let z = Complex64::from_polar(1.0, w);
+        let zi = z.inv();
+        let controller = ((gains.kp + gains.ki) * z - gains.kp) / (z - 1.0);
+        let plant = (p.b1 * z + p.b0) / (z * z + p.a1 * z + p.a0);
+        let filter = (1.0 - zi.powu(self.filter_window as u32)) / (self.filter_window as f64 * (1.0 - zi));
+        controller * plant * filter * zi.powu(self.delay_ticks as u32)
+    }
+
+    /// `S = 1 / (1 + L)` at `frequency_hz` for the PI `gains` on stiffness `k`: in steady
+    /// state a target `F*(t) = F0 + A sin(2πft)` leaves the filtered-force error
+    /// `e = F* − F̄ = A·|S| sin(2πft + arg S)` (the filtered force follows with `1 − S`), so
+    /// its mean |e| is `2·A·|S| / π`. Meaningful for a stable loop only (see
+    /// [`Self::is_stable`]); zero gains give `S = 1`, the error of not moving.
+    pub fn sensitivity_at(&self, k: f64, gains: PidGains, frequency_hz: f64) -> Complex64 {
+        let w = std::f64::consts::TAU * frequency_hz * self.tick_s;
+        1.0 / (1.0 + self.open_loop(self.plant(k), gains, w))
+    }
+
+    /// The PI gains that reject a sinusoidal target at `frequency_hz` best on stiffness `k`:
+    /// the smallest |S| there over every stable pair with a maximum sensitivity of at most
+    /// `max_sensitivity` (`f64::INFINITY`: any stable pair) on the grid kp 1e-5…0.1 × ki
+    /// 1e-7…0.1 (16 per decade each), and no control at all (|S| = 1).
+    pub fn best_rejection_at(&self, k: f64, frequency_hz: f64, max_sensitivity: f64) -> SinusoidRejection {
+        let p = self.plant(k);
+        let w = std::f64::consts::TAU * frequency_hz * self.tick_s;
+        let mut scratch = Scratch::default();
+        let none = PidGains::pi(0.0, 0.0);
+        let mut best = SinusoidRejection { gains: none, sensitivity: 1.0, peak_sensitivity: 1.0 };
+        let grid = |lo: f64, i: usize, steps: usize| lo * (MAX_DESIGN_GAIN / lo).powf(i as f64 / steps as f64);
+        let kp_steps = ((MAX_DESIGN_GAIN / MIN_DESIGN_KP).log10() * KP_PER_DECADE).round() as usize;
+        let ki_steps = ((MAX_DESIGN_GAIN / MIN_DESIGN_KI).log10() * KP_PER_DECADE).round() as usize;
+        for i in 0..=kp_steps {
+            for j in 0..=ki_steps {
+                let gains = PidGains::pi(grid(MIN_DESIGN_KP, i, kp_steps), grid(MIN_DESIGN_KI, j, ki_steps));
+                let sensitivity = 1.0 / (1.0 + self.open_loop(p, gains, w)).norm();
+                if sensitivity >= best.sensitivity || !self.stable_with(p, gains, &mut scratch) {
+                    continue;
+                }
+                let peak = self.peak_sensitivity(p, gains);
+                if peak <= max_sensitivity {
+                    best = SinusoidRejection { gains, sensitivity, peak_sensitivity: peak };
+                }
+            }
+        }
+        best
     }
 
     /// MIGO: the PI with the largest ki whose loop on stiffness `k` is stable with a maximum
@@ -392,6 +476,89 @@ pub(crate) mod tests {
             }
             assert_eq!(late < 1e-3, predicted, "k = {k}, kp = {kp}, ki = {ki}: |F| late {late}");
         }
+    }
+
+    /// Steady amplitude of the filtered-force error under `F*(t) = sin(2πft)` in the loop
+    /// integrated at 0.1 ms, the stage moving along a shaft at θ from the force axis
+    /// (`cos_theta`), the law reading and commanding along that axis.
+    fn integrated_error_amplitude(k: f64, gains: PidGains, frequency_hz: f64, cos_theta: f64) -> f64 {
+        let model = insertion();
+        let (m, stiffness, c) = (model.moving_mass, model.servo_stiffness, model.servo_damping);
+        let (ticks, kept) = (4000usize, 2000usize);
+        let mut window = [0.0; 10];
+        let (mut s, mut v, mut integral) = (0.0f64, 0.0f64, 0.0);
+        let (mut sin_sum, mut cos_sum) = (0.0, 0.0);
+        for tick in 0..ticks {
+            let phase = std::f64::consts::TAU * frequency_hz * tick as f64 * 0.01;
+            let force = k * s * cos_theta;
+            window[tick % 10] = force;
+            let error = phase.sin() - window.iter().sum::<f64>() / 10.0;
+            integral += gains.ki * error;
+            let command = s + (gains.kp * error + integral) / cos_theta;
+            for _ in 0..100 {
+                let a = (stiffness * (command - s) - c * v - k * cos_theta * cos_theta * s) / m;
+                v += a * 1e-4;
+                s += v * 1e-4;
+            }
+            if tick >= ticks - kept {
+                sin_sum += error * phase.sin();
+                cos_sum += error * phase.cos();
+            }
+        }
+        // Whole periods are kept (2000 ticks of 10 ms at 0.5, 1 and 5 Hz), so the projections
+        // on sin and cos are the Fourier coefficients.
+        2.0 * (sin_sum * sin_sum + cos_sum * cos_sum).sqrt() / kept as f64
+    }
+
+    /// |S| is the steady error of the integrated loop under a sinusoidal target, on a rigid
+    /// and a soft contact, with the shaft along the force axis and tilted 20° from it.
+    #[test]
+    fn sensitivity_gives_the_integrated_loops_error_under_a_sinusoidal_target() {
+        let cos_20 = 20f64.to_radians().cos();
+        for (k, kp, ki, f) in [(3.8e4, 1.5e-3, 0.8e-3, 5.0), (3.8e4, 6.5e-3, 1e-7, 5.0), (400.0, 1.5e-3, 0.4e-3, 1.0)] {
+            let gains = PidGains::pi(kp, ki);
+            for cos_theta in [1.0, cos_20] {
+                let model = insertion().seen_along_axis(cos_theta).unwrap();
+                assert!(model.is_stable(k, gains));
+                let predicted = model.sensitivity_at(k, gains, f).norm();
+                let integrated = integrated_error_amplitude(k, gains, f, cos_theta);
+                assert!(
+                    (integrated / predicted - 1.0).abs() < 0.01,
+                    "k {k}, {gains:?}, {f} Hz, cos θ {cos_theta}: |S| {predicted}, integrated {integrated}"
+                );
+            }
+            // The tilt matters: the untilted model misses the tilted loop.
+            let untilted = insertion().sensitivity_at(k, gains, f).norm();
+            let tilted = integrated_error_amplitude(k, gains, f, cos_20);
+            assert!((tilted / untilted - 1.0).abs() > 0.02, "k {k}, {f} Hz: {tilted} vs {untilted}");
+        }
+        assert_eq!(insertion().sensitivity_at(400.0, PidGains::pi(0.0, 0.0), 5.0), Complex64::new(1.0, 0.0));
+        assert!(insertion().seen_along_axis(0.0).is_err());
+        assert!(insertion().seen_along_axis(1.5).is_err());
+    }
+
+    /// At 5 Hz, behind the N = 10 average (0.64 of the amplitude, 81° late), no stable PI gains
+    /// do better on a soft contact than not moving, and on a rigid one only a loop near its
+    /// stability edge beats the robust designs.
+    #[test]
+    fn best_rejection_at_5_hz_is_standing_still_on_a_soft_contact() {
+        let model = insertion().seen_along_axis(20f64.to_radians().cos()).unwrap();
+        for k in [165.0, 400.0] {
+            let best = model.best_rejection_at(k, 5.0, f64::INFINITY);
+            assert!(best.sensitivity > 0.99, "k {k}: {best:?}");
+        }
+        let robust = model.best_rejection_at(3.8e4, 5.0, 2.0);
+        assert!(robust.peak_sensitivity <= 2.0 && robust.sensitivity < 0.8, "{robust:?}");
+        assert!(model.is_stable(3.8e4, robust.gains));
+        // No grid pair within the bound does better.
+        for kp in [2e-3, 4e-3, 6e-3, 8e-3] {
+            let gains = PidGains::pi(kp, 1e-6);
+            if model.max_sensitivity(3.8e4, gains) <= 2.0 {
+                assert!(model.sensitivity_at(3.8e4, gains, 5.0).norm() >= robust.sensitivity - 1e-3);
+            }
+        }
+        let edge = model.best_rejection_at(3.8e4, 5.0, f64::INFINITY);
+        assert!(edge.sensitivity < robust.sensitivity && edge.peak_sensitivity > 10.0, "{edge:?}");
     }
 
     #[test]

@@ -11,6 +11,7 @@ mod joint_space;
 mod preview;
 mod report;
 mod safety;
+mod sinusoid_model;
 mod sweeps_reference;
 mod thesis_sponge_files;
 mod wilcoxon_scipy;

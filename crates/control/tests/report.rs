@@ -78,6 +78,9 @@ fn tiny_reproduce_writes_report_tables_and_decodable_pngs() {
     ] {
         assert!(md.contains(heading), "report.md lacks '{heading}'");
     }
+    // Test 2.2's table has the loop model's column (these runs end before the 1 s the response
+    // fit waits for, so its cells are empty here; `sinusoid_model` checks the predictions).
+    assert!(md.contains("model: mean \\|F − F*\\| / gain / lag"), "report.md lacks the model column");
     // The thesis's numbers stand beside ours: Cartesian sponge, kLST 0.8, Table G.3 p.
     for thesis_number in ["| sponge |", "0.070", "| 0.8 |", "0.10", "0.0020", "| 3x3x2 |", "| 5x5x3 |"] {
         assert!(md.contains(thesis_number), "report.md lacks '{thesis_number}'");

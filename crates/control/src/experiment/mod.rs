@@ -10,6 +10,8 @@
 //! * [`sliding`] with [`Controller::ThesisJoint`] or [`Controller::ThesisCartesian`] (or
 //!   [`Controller::Adaptive`]): Test 1 / Test 2.1, constant 2 N along the five waypoints.
 //! * [`sinusoid`]: Test 2.2, F*(t) = 2 + 0.5 sin(2πft) at q1 = 0, q2 = −20°.
+//! * [`sinusoid_model`]: Test 2.2's thesis-PI runs beside the loop model's prediction, and the
+//!   best any PI gains could do at a frequency.
 //! * [`gain_sweep`]: the sliding runs over a grid of PI gains per body, the best safe pair
 //!   checked against Table G.1's on new paths.
 //!
@@ -24,6 +26,7 @@ mod pairing;
 mod run;
 mod scene;
 pub mod shaft_drift;
+pub mod sinusoid_model;
 pub mod sponge_file;
 pub mod sponge_mesh;
 mod summary;
@@ -49,6 +52,7 @@ pub use scene::{
     compliant_insertion_gains,
 };
 pub use shaft_drift::{DriftFit, shaft_drift_fit};
+pub use sinusoid_model::{SinusoidFloor, SinusoidPrediction, predict_sinusoid, sinusoid_floor};
 pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,

@@ -61,10 +61,7 @@ pub fn shaft_drift_fit(runs: &[&Run], segment_s: f64, insertion_stiffness: f64) 
         else {
             continue;
         };
-        let requirement = |r: &Row| {
-            let cos = r.z_read.abs() / (r.x_read.powi(2) + r.y_read.powi(2) + r.z_read.powi(2)).sqrt();
-            r.f_target * cos.powi(power) / insertion_stiffness
-        };
+        let requirement = |r: &Row| r.f_target * shaft_cos(r).powi(power) / insertion_stiffness;
         let tick = match run.rows.as_slice() {
             [a, b, ..] => b.t - a.t,
             _ => continue,
@@ -83,6 +80,11 @@ pub fn shaft_drift_fit(runs: &[&Run], segment_s: f64, insertion_stiffness: f64) 
         }
     }
     fit(&predicted, &measured)
+}
+
+/// cos θ of the shaft (RCM to the read tip, the PSM base frame's origin and z) from vertical.
+pub(crate) fn shaft_cos(r: &Row) -> f64 {
+    r.z_read.abs() / (r.x_read.powi(2) + r.y_read.powi(2) + r.z_read.powi(2)).sqrt()
 }
 
 fn fit(predicted: &[f64], measured: &[f64]) -> Option<DriftFit> {

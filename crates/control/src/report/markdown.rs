@@ -7,8 +7,8 @@ use super::thesis::{
     THESIS_SINUSOID, THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
 use crate::experiment::{
-    ADAPTIVE_MAX_SENSITIVITY, Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Run, Summary,
-    SweepResult, is_completed, share_above,
+    ADAPTIVE_MAX_SENSITIVITY, Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Run, SinusoidFloor,
+    SinusoidPrediction, Summary, SweepResult, is_completed, share_above,
 };
 use std::fmt::Write;
 
@@ -190,9 +190,10 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
     );
     let _ = writeln!(
         s,
-        "| body | f (Hz) | mean \\|F − F*\\| (N) | max \\|F − F*\\| after {settle} s (N) | thesis | gain | phase lag (deg) | safety |"
+        "| body | f (Hz) | mean \\|F − F*\\| (N) | max \\|F − F*\\| after {settle} s (N) | thesis | gain | phase lag (deg) | model: mean \\|F − F*\\| / gain / lag | safety |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let predictions = r.sinusoid_predictions();
     for c in &sinusoid.conditions {
         let f = c.frequency_hz.unwrap_or(f64::NAN);
         let thesis = THESIS_SINUSOID.iter().find(|(tf, _)| (tf - f).abs() < 1e-9).map_or("—", |(_, t)| *t);
@@ -205,9 +206,14 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
                 run.rows.iter().filter(|row| row.t >= start).map(|row| row.error.abs()).reduce(f64::max)
             })
             .reduce(f64::max);
+        // One run per condition in a reproduction; with more, the first one's prediction.
+        let model = predictions.iter().find(|(body, p)| *body == c.body && same(p.frequency_hz, f)).map_or_else(
+            || "—".to_string(),
+            |(_, p)| format!("{:.3} / {:.3} / {:.1}", p.mean_abs_error_n, p.gain, p.phase_lag_rad.to_degrees()),
+        );
         let _ = writeln!(
             s,
-            "| {} | {f} | {} | {} | {thesis} | {} | {} | {} |",
+            "| {} | {f} | {} | {} | {thesis} | {} | {} | {model} | {} |",
             c.body.name(),
             n(c.mean_abs_error_n),
             n(settled),
@@ -216,6 +222,7 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
             safety(c)
         );
     }
+    sinusoid_model_paragraph(&mut s, r, &predictions);
 
     links.link(&mut s, "sinusoid-");
     preview_section(&mut s, r);
@@ -687,6 +694,95 @@ fn safety_section(s: &mut String, r: &Reproduction) {
 
 /// Why the rigid cylinder differs from the thesis, with this reproduction's own cylinder runs
 /// measured against the steady error that [`crate::experiment::shaft_drift`] predicts.
+/// Test 2.2 against the loop model: how close it comes, and the best any PI gains could do at
+/// the highest frequency.
+fn sinusoid_model_paragraph(s: &mut String, r: &Reproduction, predictions: &[(Body, SinusoidPrediction)]) {
+    if predictions.is_empty() {
+        let _ = writeln!(s, "\nModel: no completed run with a response fit and a contact stiffness to compare.\n");
+        return;
+    }
+    let ratios: Vec<f64> = predictions.iter().map(|(_, p)| p.measured_mean_abs_error_n / p.mean_abs_error_n).collect();
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    let cylinder: Vec<f64> = predictions
+        .iter()
+        .filter(|(b, _)| *b == Body::Cylinder)
+        .map(|(_, p)| p.measured_mean_abs_error_n / p.mean_abs_error_n)
+        .collect();
+    let cylinder = match cylinder.iter().map(|x| (x - 1.0).abs()).reduce(f64::max) {
+        Some(worst) => format!(
+            ", within {:.0} % on the rigid cylinder, where the model's spring contact is the body",
+            100.0 * worst
+        ),
+        None => String::new(),
+    };
+    let amplitude = crate::experiment::SinusoidOptions::default().amplitude_n;
+    let _ = write!(
+        s,
+        "\nModel: the linear loop of `control::pi_design` (the {} N/m insertion, critically damped on its {:.3} kg, \
+         seen along world z through the shaft's angle θ from vertical, which divides its mass, stiffness and \
+         damping by cos² θ; a spring contact of the stiffness the run's approach measured; the N = {} moving \
+         average; the run's gains), sampled exactly over the {} ms tick. The filtered force's error is S·F*, \
+         S = 1/(1 + L), so its mean is 2·A·\\|S\\|/π (A = {amplitude} N); nothing is fitted. Measured over \
+         predicted mean error: {:.2}–{:.2} over the {} runs{cylinder}.",
+        r.options.control.insertion_stiffness,
+        r.insertion_model().moving_mass,
+        r.options.control.filter_window,
+        1000.0 / r.options.control.rate_hz,
+        lo,
+        hi,
+        ratios.len(),
+    );
+    let floors = r.sinusoid_floors();
+    if let Some((_, first, _)) = floors.first() {
+        let _ = write!(
+            s,
+            " The best the thesis's law could do at {} Hz with any PI gains (kp 1e-5…0.1 × ki 1e-7…0.1 m/N, 16 per \
+             decade each, on each body's run):",
+            first.frequency_hz
+        );
+        for (body, robust, any) in &floors {
+            let gains = |f: &SinusoidFloor| {
+                if f.rejection.gains.kp == 0.0 {
+                    "no control".to_string()
+                } else {
+                    format!(
+                        "kp {:.2e} / ki {:.1e}, M_s {:.1}",
+                        f.rejection.gains.kp, f.rejection.gains.ki, f.rejection.peak_sensitivity
+                    )
+                }
+            };
+            let _ = write!(
+                s,
+                " {} {:.3} N with M_s ≤ {} ({}), {:.3} N with any stable gains ({});",
+                body.name(),
+                robust.mean_abs_error_n,
+                robust.max_sensitivity.unwrap_or(f64::INFINITY),
+                gains(robust),
+                any.mean_abs_error_n,
+                gains(any)
+            );
+        }
+        let bound = 0.5 * super::targets::thesis_sinusoid_mean(first.frequency_hz).unwrap_or(f64::NAN);
+        let names = |keep: &dyn Fn(&SinusoidFloor, &SinusoidFloor) -> bool| {
+            let names: Vec<&str> = floors.iter().filter(|(_, r, a)| keep(r, a)).map(|(b, _, _)| b.name()).collect();
+            if names.is_empty() { "none".to_string() } else { names.join(", ") }
+        };
+        let _ = write!(
+            s,
+            " not moving at all gives 2·A/π = {:.3} N. Against half the targets' figure, {bound} N (the first \
+             table's bound): out of the law's reach with any stable gains on {}; reachable only by loops with \
+             M_s > {} on {}; with M_s ≤ {} on {}.",
+            2.0 * amplitude / std::f64::consts::PI,
+            names(&|_, a| a.mean_abs_error_n > bound),
+            super::run_all::FLOOR_MAX_SENSITIVITY,
+            names(&|r, a| a.mean_abs_error_n <= bound && r.mean_abs_error_n > bound),
+            super::run_all::FLOOR_MAX_SENSITIVITY,
+            names(&|r, _| r.mean_abs_error_n <= bound),
+        );
+    }
+    let _ = writeln!(s, "\n");
+}
+
 fn cylinder_drift_paragraph(s: &mut String, r: &Reproduction) {
     let o = &r.options;
     let fit = |controller: Controller| r.cylinder_shaft_drift(controller);

@@ -19,7 +19,9 @@ mod thesis;
 
 pub use markdown::render_markdown;
 pub use plots::{FONT_FAMILY, HeatCell, box_plot, heatmap, time_series_plot};
-pub use run_all::{DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING, ReproduceOptions, Reproduction, reproduce};
+pub use run_all::{
+    DEFAULT_RUNS, DEFAULT_SEGMENT_S, DEFAULT_TIMING, FLOOR_MAX_SENSITIVITY, ReproduceOptions, Reproduction, reproduce,
+};
 pub use targets::{TargetCheck, tally, target_checks};
 pub use thesis::{THESIS_KLST, THESIS_KMT, THESIS_SLIDING, ThesisSliding};
 

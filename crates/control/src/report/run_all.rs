@@ -4,12 +4,19 @@ use super::ReportError;
 use crate::experiment::Comparison;
 use crate::experiment::{
     self, ApproachOptions, Body, Controller, DriftFit, LoopOptions, MeshSweepOptions, Run, SensorModelConfig,
-    SinusoidOptions, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary, SurfaceMeshSweepOptions, SweepResult,
-    THESIS_COARSE, compare_sweep_laws, shaft_drift_fit, summarize,
+    SinusoidFloor, SinusoidOptions, SinusoidPrediction, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary,
+    SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, compare_sweep_laws, predict_sinusoid, shaft_drift_fit,
+    sinusoid_floor, summarize,
 };
+use crate::pi_design::InsertionContactModel;
 use sim_core::model::RigidContact;
+use sim_core::prelude::SolverParams;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// The robustness bound of [`Reproduction::sinusoid_floors`]'s first floor: 2, the top of
+/// Åström and Hägglund's range 1.4–2 for a maximum sensitivity.
+pub const FLOOR_MAX_SENSITIVITY: f64 = 2.0;
 
 /// Default runs per sliding and sweep condition of a reproduction.
 ///
@@ -187,6 +194,35 @@ impl Reproduction {
             self.sliding.iter().filter(|run| run.body == Body::Cylinder && run.controller == controller).collect();
         shaft_drift_fit(&runs, self.options.segment_s, self.options.control.insertion_stiffness)
     }
+    /// The loop model's insertion for this reproduction's control options (as the
+    /// stiffness-scheduled law's), on the experiments' 1 kHz physics.
+    pub fn insertion_model(&self) -> InsertionContactModel {
+        let tick = 1.0 / self.options.control.rate_hz;
+        experiment::adaptive_config(&self.options.control, (tick, SolverParams::default().dt)).model
+    }
+
+    /// Every thesis-PI sinusoid run beside what the loop model predicts for it.
+    pub fn sinusoid_predictions(&self) -> Vec<(Body, SinusoidPrediction)> {
+        let model = self.insertion_model();
+        self.sinusoid.iter().filter_map(|run| Some((run.body, predict_sinusoid(run, &model)?))).collect()
+    }
+
+    /// Per body, at the highest sinusoid frequency: the best any PI gains in the thesis law
+    /// could do on that run's loop, with a maximum sensitivity ≤ [`FLOOR_MAX_SENSITIVITY`]
+    /// and with any stable gains.
+    pub fn sinusoid_floors(&self) -> Vec<(Body, SinusoidFloor, SinusoidFloor)> {
+        let model = self.insertion_model();
+        let top = self.options.frequencies_hz.iter().copied().fold(f64::NAN, f64::max);
+        Body::ALL
+            .iter()
+            .filter_map(|&body| {
+                let run = self.sinusoid.iter().find(|r| r.body == body && r.frequency_hz == Some(top))?;
+                let robust = sinusoid_floor(run, &model, Some(FLOOR_MAX_SENSITIVITY))?;
+                Some((body, robust, sinusoid_floor(run, &model, None)?))
+            })
+            .collect()
+    }
+
     /// Summary of the approach runs.
     pub fn approach_summary(&self) -> Summary {
         summarize("approach", &self.approach)
@@ -435,7 +471,14 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "joint": r.cylinder_shaft_drift(Controller::ThesisJoint),
         },
         "sliding_thesis_sponge": { "summary": r.thesis_sponge_sliding_summary(), "runs": r.thesis_sponge_sliding },
-        "sinusoid": { "summary": r.sinusoid_summary(), "runs": r.sinusoid },
+        "sinusoid": {
+            "summary": r.sinusoid_summary(),
+            "runs": r.sinusoid,
+            "model": {
+                "predictions": r.sinusoid_predictions().into_iter().map(|(body, p)| serde_json::json!({ "body": body, "prediction": p })).collect::<Vec<_>>(),
+                "floors": r.sinusoid_floors().into_iter().map(|(body, robust, any)| serde_json::json!({ "body": body, "robust": robust, "any_stable": any })).collect::<Vec<_>>(),
+            },
+        },
         "stiffness_sweep": r.stiffness,
         "stiffness_sweep_clusters": r.cluster_stiffness,
         "stiffness_sweep_thesis_file": r.thesis_file_stiffness,

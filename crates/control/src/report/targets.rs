@@ -16,6 +16,11 @@ const ALPHA: f64 = 0.05;
 /// 0.2–0.3 N the targets quote for 5 Hz, which the thesis's text gives for its 1 Hz trace.
 const THESIS_SINUSOID_MEAN: [(f64, f64, &str); 2] =
     [(0.1, 0.1, "the thesis's"), (5.0, 0.3, "the targets' (the thesis's text: its 1 Hz trace)")];
+/// The figure [`THESIS_SINUSOID_MEAN`] gives at `frequency_hz` (N), if any.
+pub(crate) fn thesis_sinusoid_mean(frequency_hz: f64) -> Option<f64> {
+    THESIS_SINUSOID_MEAN.iter().find(|(f, _, _)| (f - frequency_hz).abs() < 1e-9).map(|(_, n, _)| *n)
+}
+
 /// The beyond-thesis law's bound on the 5 Hz sinusoid (N, mean |F_raw − F*|).
 const PREVIEW_5HZ_BOUND_N: f64 = 0.1;
 /// `probesim reproduce`'s wall-time bound at its default sizes on a 2-core machine (s).
