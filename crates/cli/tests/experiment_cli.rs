@@ -279,3 +279,25 @@ fn experiment_names_each_condition_and_comparison_on_stderr() {
     );
     assert!(stderr.lines().any(|l| l == line), "expected '{line}' in: {stderr}");
 }
+
+/// `sinusoid` puts the loop model's prediction beside each thesis-PI run, in summary.json's
+/// `model` and on stderr; on the rigid cylinder it is within 5 % of the run (the tolerance of
+/// `control`'s `sinusoid_model` test, which says where it comes from).
+#[test]
+fn sinusoid_summary_has_the_loop_models_prediction_beside_each_run() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("experiment-sinusoid-model");
+    let _ = std::fs::remove_dir_all(&dir);
+    let (json, stderr) = run_experiment(&["sinusoid", "--body", "cylinder"], &dir, "sinusoid/summary.json");
+    let predictions = json["model"]["predictions"].as_array().expect("model.predictions");
+    assert_eq!(predictions.len(), 4, "one per frequency: {predictions:?}");
+    for p in predictions {
+        assert_eq!(p["body"], "cylinder");
+        let (predicted, measured) =
+            (p["mean_abs_error_n"].as_f64().unwrap(), p["measured_mean_abs_error_n"].as_f64().unwrap());
+        assert!((measured / predicted - 1.0).abs() < 0.05, "{p}");
+        let condition = p["condition"].as_str().expect("condition");
+        assert_eq!(condition, format!("sinusoid/cylinder/cartesian/{}Hz", p["frequency_hz"].as_f64().unwrap()));
+        let line = format!("probesim: {condition} run 0: loop model mean |F − F*| {predicted:.3} N");
+        assert!(stderr.contains(&line), "{line} in: {stderr}");
+    }
+}

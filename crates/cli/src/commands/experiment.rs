@@ -20,7 +20,8 @@ pub enum ExperimentName {
     /// Test 2.1: Cartesian hybrid control along the same path, with the joint-space runs as
     /// the paired baseline (same seeds and paths) for the Wilcoxon test.
     Cartesian,
-    /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz.
+    /// Test 2.2: sinusoidal target 2 + 0.5 sin(2πft) at 0.1, 0.5, 1 and 5 Hz; summary.json's
+    /// `model` (and stderr) puts the loop model's prediction beside each thesis-PI run.
     Sinusoid,
     /// Test 3.1: Cartesian sliding on the thesis-like hollow sponge with kLST 0.008/0.08/0.8
     /// and kMT 0.0005/0.005/0.05 (--body is ignored; --controller picks every condition's law:
@@ -346,13 +347,46 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
         write_csv(&run_dir.join(file), &r.rows).map_err(usage)?;
     }
     let summary = summarize(args.name.name(), &results);
-    let json = serde_json::json!({ "summary": summary, "sponge_file": &args.sponge_file, "runs": results });
+    let mut json = serde_json::json!({ "summary": summary, "sponge_file": &args.sponge_file, "runs": results });
+    let predictions = sinusoid_predictions(&results, &sinusoid_options.control);
+    if args.name == ExperimentName::Sinusoid {
+        json["model"] = serde_json::json!({ "predictions": predictions });
+    }
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Runtime(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| CliError::Runtime(format!("writing '{}': {e}", path.display())))?;
     super::experiment_lines::print(&summary.conditions, &summary.comparisons);
+    for p in &predictions {
+        eprintln!("probesim: {}", super::experiment_lines::prediction_line(p));
+    }
     writeln!(out, "{}", path.display())?;
     finish_recording(recording)
+}
+
+/// The loop model's prediction beside each thesis-Cartesian sinusoid run that has one.
+fn sinusoid_predictions(runs: &[Run], control: &LoopOptions) -> Vec<RunPrediction> {
+    let model = experiment::loop_model(control);
+    runs.iter()
+        .filter_map(|run| {
+            let prediction = experiment::predict_sinusoid(run, &model)?;
+            Some(RunPrediction {
+                condition: experiment::condition_key(run),
+                body: run.body,
+                index: run.index,
+                prediction,
+            })
+        })
+        .collect()
+}
+
+/// One entry of a sinusoid summary's `model.predictions`.
+#[derive(serde::Serialize)]
+pub(super) struct RunPrediction {
+    pub(super) condition: String,
+    pub(super) body: Body,
+    pub(super) index: usize,
+    #[serde(flatten)]
+    pub(super) prediction: experiment::SinusoidPrediction,
 }
 
 /// Finishes `--record`'s file and names it on stderr (stdout stays the summary's path).

@@ -47,6 +47,23 @@ pub(super) fn comparison_line(c: &Comparison) -> String {
     }
 }
 
+/// `sinusoid/cylinder/cartesian/5Hz run 0: loop model mean |F − F*| 0.469 N (measured 0.472 N),
+/// gain 0.685 (0.718), lag 120.9° (121.1°)`.
+pub(super) fn prediction_line(p: &super::experiment::RunPrediction) -> String {
+    let q = &p.prediction;
+    format!(
+        "{} run {}: loop model mean |F − F*| {:.3} N (measured {:.3} N), gain {:.3} ({:.3}), lag {:.1}° ({:.1}°)",
+        p.condition,
+        p.index,
+        q.mean_abs_error_n,
+        q.measured_mean_abs_error_n,
+        q.gain,
+        q.measured_gain,
+        q.phase_lag_rad.to_degrees(),
+        q.measured_phase_lag_rad.to_degrees()
+    )
+}
+
 /// Prints every condition's line, then every comparison's, on stderr.
 pub(super) fn print<'a>(
     conditions: impl IntoIterator<Item = &'a ConditionSummary>,

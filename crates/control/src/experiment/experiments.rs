@@ -480,6 +480,12 @@ fn force_law(
 /// [`Controller::Adaptive`]'s configuration for the loop `control` at control period `dt` over
 /// physics steps of `physics_dt` (s): the compliant insertion, the force filter and the
 /// sensor's latency as the model it designs on, and its bound on the sensitivity.
+///
+/// The model is the shaft's own, not seen through its tilt from vertical
+/// ([`InsertionContactModel::seen_along_axis`]): rescheduling every tick on the read tip's
+/// angle measured worse on 2026-12-22 (sliding, 10 runs: cylinder 0.0038, sponge 0.0388,
+/// cloth 0.0268 N against 0.0033, 0.0355, 0.0263), as the untilted design runs the real loop
+/// somewhat past its bound (M_s 1.7–1.8 at the path's mean cos² θ, 0.86).
 pub fn adaptive_config(control: &LoopOptions, (dt, physics_dt): (f64, f64)) -> AdaptiveConfig {
     let insertion = compliant_insertion_gains(control.insertion_stiffness)[2];
     let latency_s = control.sensor.latency_steps as f64 * physics_dt;
@@ -499,6 +505,13 @@ pub fn adaptive_config(control: &LoopOptions, (dt, physics_dt): (f64, f64)) -> A
         stiffness_range: (CONTACT_MIN_STIFFNESS, ADAPTIVE_MAX_STIFFNESS),
         max_step: Some(ADAPTIVE_MAX_STEP_M),
     }
+}
+
+/// The loop model ([`crate::pi_design`]) of the experiments' insertion, force filter and
+/// sensor delay under `control`, on the scenes' physics step: what [`Controller::Adaptive`]
+/// designs on, and what [`super::sinusoid_model`] predicts the sinusoid runs with.
+pub fn loop_model(control: &LoopOptions) -> InsertionContactModel {
+    adaptive_config(control, (1.0 / control.rate_hz, sim_core::prelude::SolverParams::default().dt)).model
 }
 
 /// The insertion stage's dynamics for [`Controller::Preview`]'s inverse contact model: the

@@ -34,7 +34,7 @@ mod sweeps;
 
 pub use csv::{CSV_HEADER, write_csv};
 pub use experiments::{
-    ADAPTIVE_MAX_SENSITIVITY, ApproachOptions, SinusoidOptions, SlidingOptions, adaptive_config, approach,
+    ADAPTIVE_MAX_SENSITIVITY, ApproachOptions, SinusoidOptions, SlidingOptions, adaptive_config, approach, loop_model,
     run_variation, sinusoid, sliding,
 };
 pub use family::ControllerFamily;
@@ -53,7 +53,7 @@ pub use scene::{
 };
 pub use shaft_drift::{DriftFit, shaft_drift_fit};
 pub use sinusoid_model::{SinusoidFloor, SinusoidPrediction, predict_sinusoid, sinusoid_floor};
-pub use summary::{Comparison, ConditionSummary, Summary, is_completed, summarize};
+pub use summary::{Comparison, ConditionSummary, Summary, condition_key, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,
     THESIS_MOREV_K_MT, THESIS_REFINED, compare_sweep_laws, force_roughness, mesh_sweep, share_above, sponge_file_sweep,

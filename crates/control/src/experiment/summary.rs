@@ -103,7 +103,9 @@ pub struct Summary {
     pub comparisons: Vec<Comparison>,
 }
 
-fn key(run: &Run) -> String {
+/// The condition `run` belongs to, as its summary names it: `experiment/body/controller`, and
+/// `/<f>Hz` for a sinusoid.
+pub fn condition_key(run: &Run) -> String {
     match run.frequency_hz {
         Some(f) => format!("{}/{}/{}/{f}Hz", run.experiment, run.body.name(), run.controller.name()),
         None => format!("{}/{}/{}", run.experiment, run.body.name(), run.controller.name()),
@@ -124,7 +126,7 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
     let mut keys: Vec<String> = Vec::new();
     for r in runs {
-        let k = key(r);
+        let k = condition_key(r);
         if !keys.contains(&k) {
             keys.push(k);
         }
@@ -132,7 +134,7 @@ pub fn summarize(experiment: &str, runs: &[Run]) -> Summary {
     let conditions: Vec<ConditionSummary> = keys
         .iter()
         .map(|k| {
-            let group: Vec<&Run> = runs.iter().filter(|r| &key(r) == k).collect();
+            let group: Vec<&Run> = runs.iter().filter(|r| &condition_key(r) == k).collect();
             let first = group[0];
             // A run that stopped early has metrics up to where it stopped: a shorter, easier
             // or harder stretch than the others', so it must not count.

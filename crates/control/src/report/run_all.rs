@@ -10,7 +10,6 @@ use crate::experiment::{
 };
 use crate::pi_design::InsertionContactModel;
 use sim_core::model::RigidContact;
-use sim_core::prelude::SolverParams;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -197,8 +196,7 @@ impl Reproduction {
     /// The loop model's insertion for this reproduction's control options (as the
     /// stiffness-scheduled law's), on the experiments' 1 kHz physics.
     pub fn insertion_model(&self) -> InsertionContactModel {
-        let tick = 1.0 / self.options.control.rate_hz;
-        experiment::adaptive_config(&self.options.control, (tick, SolverParams::default().dt)).model
+        experiment::loop_model(&self.options.control)
     }
 
     /// Every thesis-PI sinusoid run beside what the loop model predicts for it.
