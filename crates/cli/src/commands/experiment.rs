@@ -348,8 +348,9 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     }
     let summary = summarize(args.name.name(), &results);
     let mut json = serde_json::json!({ "summary": summary, "sponge_file": &args.sponge_file, "runs": results });
-    let predictions = sinusoid_predictions(&results, &sinusoid_options.control);
+    let mut predictions = Vec::new();
     if args.name == ExperimentName::Sinusoid {
+        predictions = sinusoid_predictions(&results, &sinusoid_options.control);
         json["model"] = serde_json::json!({ "predictions": predictions });
     }
     let path = dir.join("summary.json");

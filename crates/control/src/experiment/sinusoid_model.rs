@@ -46,14 +46,14 @@ pub struct SinusoidPrediction {
 /// [`crate::experiment::adaptive_config`]). `None` for another law, an unfinished run or one
 /// without a stiffness, a response fit or gains, or where the model's loop is unstable.
 pub fn predict_sinusoid(run: &Run, insertion: &InsertionContactModel) -> Option<SinusoidPrediction> {
-    let (model, k, gains) = run_model(run, insertion)?;
+    let (model, k, gains, shaft_cos) = run_model(run, insertion)?;
     let (response, metrics) = (run.response?, run.metrics.as_ref()?);
     let s = model.sensitivity_at(k, gains, response.frequency_hz);
     let follows = 1.0 - s;
     Some(SinusoidPrediction {
         frequency_hz: response.frequency_hz,
         contact_stiffness_n_per_m: k,
-        shaft_cos: mean_shaft_cos(run)?,
+        shaft_cos,
         gains,
         mean_abs_error_n: 2.0 * response.target_fit.amplitude * s.norm() / std::f64::consts::PI,
         gain: follows.norm(),
@@ -84,7 +84,7 @@ pub fn sinusoid_floor(
     insertion: &InsertionContactModel,
     max_sensitivity: Option<f64>,
 ) -> Option<SinusoidFloor> {
-    let (model, k, _) = run_model(run, insertion)?;
+    let (model, k, _, _) = run_model(run, insertion)?;
     let response = run.response?;
     let rejection = model.best_rejection_at(k, response.frequency_hz, max_sensitivity.unwrap_or(f64::INFINITY));
     Some(SinusoidFloor {
@@ -95,13 +95,15 @@ pub fn sinusoid_floor(
     })
 }
 
-fn run_model(run: &Run, insertion: &InsertionContactModel) -> Option<(InsertionContactModel, f64, PidGains)> {
+/// `run`'s loop: the model seen through its mean shaft angle, its contact stiffness, its gains
+/// and that angle's cosine; `None` unless the loop is a completed, stable thesis-Cartesian one.
+fn run_model(run: &Run, insertion: &InsertionContactModel) -> Option<(InsertionContactModel, f64, PidGains, f64)> {
     if run.controller != Controller::ThesisCartesian || !is_completed(run) {
         return None;
     }
-    let (k, gains) = (run.contact_stiffness_n_per_m?, run.pi_gains?);
-    let model = insertion.seen_along_axis(mean_shaft_cos(run)?).ok()?;
-    model.is_stable(k, gains).then_some((model, k, gains))
+    let (k, gains, cos) = (run.contact_stiffness_n_per_m?, run.pi_gains?, mean_shaft_cos(run)?);
+    let model = insertion.seen_along_axis(cos).ok()?;
+    model.is_stable(k, gains).then_some((model, k, gains, cos))
 }
 
 fn mean_shaft_cos(run: &Run) -> Option<f64> {

@@ -701,14 +701,12 @@ fn sinusoid_model_paragraph(s: &mut String, r: &Reproduction, predictions: &[(Bo
         let _ = writeln!(s, "\nModel: no completed run with a response fit and a contact stiffness to compare.\n");
         return;
     }
-    let ratios: Vec<f64> = predictions.iter().map(|(_, p)| p.measured_mean_abs_error_n / p.mean_abs_error_n).collect();
-    let (lo, hi) = ratios.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
-    let cylinder: Vec<f64> = predictions
-        .iter()
-        .filter(|(b, _)| *b == Body::Cylinder)
-        .map(|(_, p)| p.measured_mean_abs_error_n / p.mean_abs_error_n)
-        .collect();
-    let cylinder = match cylinder.iter().map(|x| (x - 1.0).abs()).reduce(f64::max) {
+    let ratios: Vec<(Body, f64)> =
+        predictions.iter().map(|(b, p)| (*b, p.measured_mean_abs_error_n / p.mean_abs_error_n)).collect();
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, x)| (lo.min(x), hi.max(x)));
+    let worst_cylinder =
+        ratios.iter().filter(|(b, _)| *b == Body::Cylinder).map(|(_, x)| (x - 1.0).abs()).reduce(f64::max);
+    let cylinder = match worst_cylinder {
         Some(worst) => format!(
             ", within {:.0} % on the rigid cylinder, where the model's spring contact is the body",
             100.0 * worst
@@ -762,23 +760,24 @@ fn sinusoid_model_paragraph(s: &mut String, r: &Reproduction, predictions: &[(Bo
                 gains(any)
             );
         }
-        let bound = 0.5 * super::targets::thesis_sinusoid_mean(first.frequency_hz).unwrap_or(f64::NAN);
-        let names = |keep: &dyn Fn(&SinusoidFloor, &SinusoidFloor) -> bool| {
-            let names: Vec<&str> = floors.iter().filter(|(_, r, a)| keep(r, a)).map(|(b, _, _)| b.name()).collect();
-            if names.is_empty() { "none".to_string() } else { names.join(", ") }
-        };
-        let _ = write!(
-            s,
-            " not moving at all gives 2·A/π = {:.3} N. Against half the targets' figure, {bound} N (the first \
-             table's bound): out of the law's reach with any stable gains on {}; reachable only by loops with \
-             M_s > {} on {}; with M_s ≤ {} on {}.",
-            2.0 * amplitude / std::f64::consts::PI,
-            names(&|_, a| a.mean_abs_error_n > bound),
-            super::run_all::FLOOR_MAX_SENSITIVITY,
-            names(&|r, a| a.mean_abs_error_n <= bound && r.mean_abs_error_n > bound),
-            super::run_all::FLOOR_MAX_SENSITIVITY,
-            names(&|r, _| r.mean_abs_error_n <= bound),
-        );
+        let _ = write!(s, " not moving at all gives 2·A/π = {:.3} N.", 2.0 * amplitude / std::f64::consts::PI);
+        if let Some(figure) = super::targets::thesis_sinusoid_mean(first.frequency_hz) {
+            let bound = 0.5 * figure;
+            let names = |keep: &dyn Fn(&SinusoidFloor, &SinusoidFloor) -> bool| {
+                let names: Vec<&str> = floors.iter().filter(|(_, r, a)| keep(r, a)).map(|(b, _, _)| b.name()).collect();
+                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            };
+            let _ = write!(
+                s,
+                " Against half the targets' figure, {bound} N (the first table's bound): out of the law's reach \
+                 with any stable gains on {}; reachable only by loops with M_s > {} on {}; with M_s ≤ {} on {}.",
+                names(&|_, a| a.mean_abs_error_n > bound),
+                super::run_all::FLOOR_MAX_SENSITIVITY,
+                names(&|r, a| a.mean_abs_error_n <= bound && r.mean_abs_error_n > bound),
+                super::run_all::FLOOR_MAX_SENSITIVITY,
+                names(&|r, _| r.mean_abs_error_n <= bound),
+            );
+        }
     }
     let _ = writeln!(s, "\n");
 }
