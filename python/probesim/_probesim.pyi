@@ -144,7 +144,7 @@ def run_experiment(
     sponge_file: Optional[Sequence[_Path]] = None,
     sponge_contact: Optional[str] = None,
     gain_scales: Optional[Sequence[float]] = None,
-) -> Tuple[str, str, List[Dict[str, _F64]]]: ...
+) -> Tuple[str, str, List[Dict[str, _F64]], Optional[str]]: ...
 
 _F32 = npt.NDArray[np.float32]
 _Bool = npt.NDArray[np.bool_]

@@ -5,7 +5,9 @@
 ``summary.json``'s ``gain_sweep`` object), and
 ``result["runs"]`` holds one record per run (``summary.json``'s ``runs`` entries) with its
 per-tick columns under ``"columns"`` (numpy arrays named like the CSV header), so that
-``pandas.DataFrame(result["runs"][0]["columns"])`` is the run's CSV.
+``pandas.DataFrame(result["runs"][0]["columns"])`` is the run's CSV. For "sinusoid",
+``result["model"]`` is ``summary.json``'s ``model``: the loop model's mean error, gain and lag
+beside each thesis-PI run's (``model["predictions"]``).
 """
 
 from __future__ import annotations
@@ -88,10 +90,13 @@ def run(
     for gain in ("kp", "ki"):
         if isinstance(options.get(gain), (int, float)):
             options[gain] = [options[gain]]
-    summary_json, runs_json, columns = _probesim.run_experiment(
+    summary_json, runs_json, columns, model_json = _probesim.run_experiment(
         name, body=body, controller=controller, seed=seed, runs=runs, **options
     )
     records: List[Dict[str, Any]] = json.loads(runs_json)
     for record, cols in zip(records, columns):
         record["columns"] = cols
-    return {"summary": json.loads(summary_json), "runs": records}
+    result: Dict[str, Any] = {"summary": json.loads(summary_json), "runs": records}
+    if model_json is not None:
+        result["model"] = json.loads(model_json)
+    return result

@@ -51,9 +51,24 @@ fn json(value: &impl serde::Serialize) -> Result<String, ExperimentError> {
 
 /// What the Rust side hands back: the summary (JSON text, as in summary.json) and the runs.
 enum Outcome {
-    Runs { summary: String, runs: Vec<Run>, runs_json: String },
-    Sweep { summary: String, runs: Vec<Run>, runs_json: String },
+    /// `model`: the sinusoid's loop-model predictions (`{"predictions": [...]}`), as the CLI's
+    /// `summary.json` has them.
+    Runs {
+        summary: String,
+        runs: Vec<Run>,
+        runs_json: String,
+        model: Option<String>,
+    },
+    Sweep {
+        summary: String,
+        runs: Vec<Run>,
+        runs_json: String,
+    },
 }
+
+/// What `run_experiment` hands `probesim.experiments.run`: the summary's JSON, the run
+/// records' JSON, each run's numpy columns, and for a sinusoid the loop model's JSON.
+type ExperimentOutput<'py> = (String, String, Vec<Bound<'py, PyDict>>, Option<String>);
 
 /// The per-tick rows of a run as numpy columns named like the CSV header.
 fn columns<'py>(py: Python<'py>, run: &Run) -> PyResult<Bound<'py, PyDict>> {
@@ -108,7 +123,7 @@ pub fn run_experiment<'py>(
     sponge_file: Option<Vec<std::path::PathBuf>>,
     sponge_contact: Option<&str>,
     gain_scales: Option<Vec<f64>>,
-) -> PyResult<(String, String, Vec<Bound<'py, PyDict>>)> {
+) -> PyResult<ExperimentOutput<'py>> {
     guard("experiments.run", || {
         if !NAMES.contains(&name) {
             return Err(invalid_argument(py, format!("unknown experiment '{name}' (choose one of {NAMES:?})")));
@@ -212,30 +227,35 @@ pub fn run_experiment<'py>(
                     let results = match other {
                         "approach" => experiment::approach(
                             &bodies,
-                            &ApproachOptions { control, runs, seed, ..Default::default() },
+                            &ApproachOptions { control: control.clone(), runs, seed, ..Default::default() },
                             &none,
                         )?,
                         "sinusoid" => experiment::sinusoid(
                             &bodies,
                             &controllers,
-                            &SinusoidOptions { control, runs, seed, ..Default::default() },
+                            &SinusoidOptions { control: control.clone(), runs, seed, ..Default::default() },
                             &none,
                         )?,
                         _ => experiment::sliding(&bodies, &controllers, &sliding, &none)?,
                     };
                     let summary = json(&summarize(other, &results))?;
-                    Ok(Outcome::Runs { summary, runs_json: json(&results)?, runs: results })
+                    let model = match other {
+                        "sinusoid" => Some(json(
+                            &serde_json::json!({ "predictions": experiment::predict_runs(&results, &control) }),
+                        )?),
+                        _ => None,
+                    };
+                    Ok(Outcome::Runs { summary, runs_json: json(&results)?, runs: results, model })
                 }
             }
         });
         let outcome = outcome.map_err(|e| experiment_error(py, e))?;
-        let (summary, runs, runs_json) = match outcome {
-            Outcome::Runs { summary, runs, runs_json } | Outcome::Sweep { summary, runs, runs_json } => {
-                (summary, runs, runs_json)
-            }
+        let (summary, runs, runs_json, model) = match outcome {
+            Outcome::Runs { summary, runs, runs_json, model } => (summary, runs, runs_json, model),
+            Outcome::Sweep { summary, runs, runs_json } => (summary, runs, runs_json, None),
         };
         let cols = runs.iter().map(|r| columns(py, r)).collect::<PyResult<Vec<_>>>()?;
-        Ok((summary, runs_json, cols))
+        Ok((summary, runs_json, cols, model))
     })
 }
 

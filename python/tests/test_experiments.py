@@ -192,3 +192,21 @@ def test_gain_sweep_tries_each_gain_pair_and_validates_the_best_as_the_cli() -> 
         experiments.run("cartesian", body="sponge", runs=1, gain_scales=[1.0])
     with pytest.raises(probesim.InvalidArgument, match="'controller'"):
         experiments.run("gain-sweep", body="sponge", controller="adaptive", runs=1)
+
+
+def test_sinusoid_model_predictions_equal_cli(probesim_bin: Path, tmp_path: Path, joint_result: dict) -> None:
+    result = experiments.run("sinusoid", body="cylinder")
+    predictions = result["model"]["predictions"]
+    assert [p["frequency_hz"] for p in predictions] == [0.1, 0.5, 1.0, 5.0]
+    for p in predictions:
+        assert p["condition"] == f"sinusoid/cylinder/cartesian/{p['frequency_hz']:g}Hz"
+        # On the rigid cylinder the loop model is within 5 % of the run (see the control
+        # crate's sinusoid_model test for where that tolerance comes from).
+        assert abs(p["measured_mean_abs_error_n"] / p["mean_abs_error_n"] - 1.0) < 0.05, p
+    subprocess.run(
+        [str(probesim_bin), "experiment", "sinusoid", "--body", "cylinder", "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True, timeout=600,
+    )
+    cli = json.loads((tmp_path / "sinusoid" / "summary.json").read_text())
+    assert cli["model"] == result["model"]
+    assert "model" not in joint_result

@@ -350,7 +350,7 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     let mut json = serde_json::json!({ "summary": summary, "sponge_file": &args.sponge_file, "runs": results });
     let mut predictions = Vec::new();
     if args.name == ExperimentName::Sinusoid {
-        predictions = sinusoid_predictions(&results, &sinusoid_options.control);
+        predictions = experiment::predict_runs(&results, &sinusoid_options.control);
         json["model"] = serde_json::json!({ "predictions": predictions });
     }
     let path = dir.join("summary.json");
@@ -362,32 +362,6 @@ pub fn run(args: &ExperimentArgs, out: &mut dyn std::io::Write) -> Result<(), Cl
     }
     writeln!(out, "{}", path.display())?;
     finish_recording(recording)
-}
-
-/// The loop model's prediction beside each thesis-Cartesian sinusoid run that has one.
-fn sinusoid_predictions(runs: &[Run], control: &LoopOptions) -> Vec<RunPrediction> {
-    let model = experiment::loop_model(control);
-    runs.iter()
-        .filter_map(|run| {
-            let prediction = experiment::predict_sinusoid(run, &model)?;
-            Some(RunPrediction {
-                condition: experiment::condition_key(run),
-                body: run.body,
-                index: run.index,
-                prediction,
-            })
-        })
-        .collect()
-}
-
-/// One entry of a sinusoid summary's `model.predictions`.
-#[derive(serde::Serialize)]
-pub(super) struct RunPrediction {
-    pub(super) condition: String,
-    pub(super) body: Body,
-    pub(super) index: usize,
-    #[serde(flatten)]
-    pub(super) prediction: experiment::SinusoidPrediction,
 }
 
 /// Finishes `--record`'s file and names it on stderr (stdout stays the summary's path).

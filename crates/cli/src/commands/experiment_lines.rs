@@ -2,7 +2,7 @@
 //! per condition and one per paired comparison, so a run in a terminal says what it found
 //! without opening the JSON (stdout stays the summary's path, for scripts).
 
-use control::experiment::{Comparison, ConditionSummary};
+use control::experiment::{Comparison, ConditionSummary, RunPrediction};
 
 /// `cartesian/sponge/cartesian: 10/10 runs completed, mean |F − F*| 0.0374 N, max contact 2.55 N,
 /// contact stiffness 450 N/m` (the parts a condition lacks are left out).
@@ -49,7 +49,7 @@ pub(super) fn comparison_line(c: &Comparison) -> String {
 
 /// `sinusoid/cylinder/cartesian/5Hz run 0: loop model mean |F − F*| 0.469 N (measured 0.472 N),
 /// gain 0.685 (0.718), lag 120.9° (121.1°)`.
-pub(super) fn prediction_line(p: &super::experiment::RunPrediction) -> String {
+pub(super) fn prediction_line(p: &RunPrediction) -> String {
     let q = &p.prediction;
     format!(
         "{} run {}: loop model mean |F − F*| {:.3} N (measured {:.3} N), gain {:.3} ({:.3}), lag {:.1}° ({:.1}°)",

@@ -52,7 +52,9 @@ pub use scene::{
     compliant_insertion_gains,
 };
 pub use shaft_drift::{DriftFit, shaft_drift_fit};
-pub use sinusoid_model::{SinusoidFloor, SinusoidPrediction, predict_sinusoid, sinusoid_floor};
+pub use sinusoid_model::{
+    RunPrediction, SinusoidFloor, SinusoidPrediction, predict_runs, predict_sinusoid, sinusoid_floor,
+};
 pub use summary::{Comparison, ConditionSummary, Summary, condition_key, is_completed, summarize};
 pub use sweeps::{
     MeshSweepOptions, StiffnessSweepOptions, SurfaceMeshSweepOptions, SweepCondition, SweepResult, THESIS_COARSE,

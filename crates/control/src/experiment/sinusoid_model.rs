@@ -9,8 +9,10 @@
 //! loop's sensitivity there is near or above 1. On the soft bodies no stable gains do better
 //! than not moving (|S| = 1, a mean error of 2·0.5/π = 0.318 N for the 0.5 N sine).
 
-use super::run::{Controller, Run};
+use super::run::{Controller, LoopOptions, Run};
+use super::scene::Body;
 use super::shaft_drift::shaft_cos;
+use super::summary::condition_key;
 use super::summary::is_completed;
 use crate::pi_design::{InsertionContactModel, SinusoidRejection};
 use crate::pid::PidGains;
@@ -62,6 +64,33 @@ pub fn predict_sinusoid(run: &Run, insertion: &InsertionContactModel) -> Option<
         measured_gain: response.gain,
         measured_phase_lag_rad: response.phase_lag_rad,
     })
+}
+
+/// A run's [`SinusoidPrediction`] with the run it belongs to: one entry of a sinusoid
+/// experiment's `model.predictions` (CLI `summary.json` and Python's result alike).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunPrediction {
+    /// The run's condition, as its summary names it (`sinusoid/cylinder/cartesian/5Hz`).
+    pub condition: String,
+    /// The run's body.
+    pub body: Body,
+    /// The run's index in its condition.
+    pub index: usize,
+    /// The prediction beside the measurement.
+    #[serde(flatten)]
+    pub prediction: SinusoidPrediction,
+}
+
+/// [`predict_sinusoid`] for every run of `runs` that has a prediction, on the loop model of
+/// `control` ([`super::loop_model`]).
+pub fn predict_runs(runs: &[Run], control: &LoopOptions) -> Vec<RunPrediction> {
+    let model = super::loop_model(control);
+    runs.iter()
+        .filter_map(|run| {
+            let prediction = predict_sinusoid(run, &model)?;
+            Some(RunPrediction { condition: condition_key(run), body: run.body, index: run.index, prediction })
+        })
+        .collect()
 }
 
 /// The best mean |F − F*| any PI gains in the thesis law could reach on a sinusoid run's loop.

@@ -7,8 +7,8 @@ use super::thesis::{
     THESIS_SINUSOID, THESIS_SLIDING, THESIS_SWEEP_SPONGE, ThesisSliding,
 };
 use crate::experiment::{
-    ADAPTIVE_MAX_SENSITIVITY, Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Run, SinusoidFloor,
-    SinusoidPrediction, Summary, SweepResult, is_completed, share_above,
+    ADAPTIVE_MAX_SENSITIVITY, Body, Comparison, ConditionSummary, Controller, DriftFit, MIN_PAIRS, Run, RunPrediction,
+    SinusoidFloor, Summary, SweepResult, is_completed, share_above,
 };
 use std::fmt::Write;
 
@@ -207,10 +207,14 @@ pub fn render_markdown(r: &Reproduction, figures: &[String]) -> String {
             })
             .reduce(f64::max);
         // One run per condition in a reproduction; with more, the first one's prediction.
-        let model = predictions.iter().find(|(body, p)| *body == c.body && same(p.frequency_hz, f)).map_or_else(
-            || "—".to_string(),
-            |(_, p)| format!("{:.3} / {:.3} / {:.1}", p.mean_abs_error_n, p.gain, p.phase_lag_rad.to_degrees()),
-        );
+        let model = predictions
+            .iter()
+            .find(|p| p.body == c.body && same(p.prediction.frequency_hz, f))
+            .map(|p| &p.prediction)
+            .map_or_else(
+                || "—".to_string(),
+                |p| format!("{:.3} / {:.3} / {:.1}", p.mean_abs_error_n, p.gain, p.phase_lag_rad.to_degrees()),
+            );
         let _ = writeln!(
             s,
             "| {} | {f} | {} | {} | {thesis} | {} | {} | {model} | {} |",
@@ -696,13 +700,15 @@ fn safety_section(s: &mut String, r: &Reproduction) {
 /// measured against the steady error that [`crate::experiment::shaft_drift`] predicts.
 /// Test 2.2 against the loop model: how close it comes, and the best any PI gains could do at
 /// the highest frequency.
-fn sinusoid_model_paragraph(s: &mut String, r: &Reproduction, predictions: &[(Body, SinusoidPrediction)]) {
+fn sinusoid_model_paragraph(s: &mut String, r: &Reproduction, predictions: &[RunPrediction]) {
     if predictions.is_empty() {
         let _ = writeln!(s, "\nModel: no completed run with a response fit and a contact stiffness to compare.\n");
         return;
     }
-    let ratios: Vec<(Body, f64)> =
-        predictions.iter().map(|(b, p)| (*b, p.measured_mean_abs_error_n / p.mean_abs_error_n)).collect();
+    let ratios: Vec<(Body, f64)> = predictions
+        .iter()
+        .map(|p| (p.body, p.prediction.measured_mean_abs_error_n / p.prediction.mean_abs_error_n))
+        .collect();
     let (lo, hi) = ratios.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, x)| (lo.min(x), hi.max(x)));
     let worst_cylinder =
         ratios.iter().filter(|(b, _)| *b == Body::Cylinder).map(|(_, x)| (x - 1.0).abs()).reduce(f64::max);

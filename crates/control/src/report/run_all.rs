@@ -3,9 +3,9 @@
 use super::ReportError;
 use crate::experiment::Comparison;
 use crate::experiment::{
-    self, ApproachOptions, Body, Controller, DriftFit, LoopOptions, MeshSweepOptions, Run, SensorModelConfig,
-    SinusoidFloor, SinusoidOptions, SinusoidPrediction, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary,
-    SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, compare_sweep_laws, predict_sinusoid, shaft_drift_fit,
+    self, ApproachOptions, Body, Controller, DriftFit, LoopOptions, MeshSweepOptions, Run, RunPrediction,
+    SensorModelConfig, SinusoidFloor, SinusoidOptions, SlidingOptions, SpongeSpec, StiffnessSweepOptions, Summary,
+    SurfaceMeshSweepOptions, SweepResult, THESIS_COARSE, compare_sweep_laws, predict_runs, shaft_drift_fit,
     sinusoid_floor, summarize,
 };
 use crate::pi_design::InsertionContactModel;
@@ -200,9 +200,8 @@ impl Reproduction {
     }
 
     /// Every thesis-PI sinusoid run beside what the loop model predicts for it.
-    pub fn sinusoid_predictions(&self) -> Vec<(Body, SinusoidPrediction)> {
-        let model = self.insertion_model();
-        self.sinusoid.iter().filter_map(|run| Some((run.body, predict_sinusoid(run, &model)?))).collect()
+    pub fn sinusoid_predictions(&self) -> Vec<RunPrediction> {
+        predict_runs(&self.sinusoid, &self.options.control)
     }
 
     /// Per body, at the highest sinusoid frequency: the best any PI gains in the thesis law
@@ -473,7 +472,7 @@ pub(crate) fn summary_json(r: &Reproduction) -> serde_json::Value {
             "summary": r.sinusoid_summary(),
             "runs": r.sinusoid,
             "model": {
-                "predictions": r.sinusoid_predictions().into_iter().map(|(body, p)| serde_json::json!({ "body": body, "prediction": p })).collect::<Vec<_>>(),
+                "predictions": r.sinusoid_predictions(),
                 "floors": r.sinusoid_floors().into_iter().map(|(body, robust, any)| serde_json::json!({ "body": body, "robust": robust, "any_stable": any })).collect::<Vec<_>>(),
             },
         },
